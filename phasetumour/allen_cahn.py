@@ -1,0 +1,85 @@
+r"""The Allen-Cahn step: a double-obstacle variational inequality, solved exactly.
+
+With :math:`b = \beta + \gamma`, find :math:`|\varphi^{n+1}| \le 1` such that
+
+.. math::
+    r(\varphi) = \frac{\varepsilon}{\Delta t}(\varphi - \varphi^n) - b\varepsilon\Delta_h\varphi
+    - \frac{b}{\varepsilon}\varphi - \frac{\pi}{4\alpha}u^n
+
+vanishes where :math:`|\varphi^{n+1}| < 1`, is :math:`\le 0` where :math:`\varphi^{n+1} = 1`
+and :math:`\ge 0` where :math:`\varphi^{n+1} = -1` (``equation_phase_FEM_v`` with
+:math:`\beta` replaced by :math:`b`). The curvature extension of ``curv_ext`` follows from
+the same residual.
+"""
+
+import numpy as np
+
+from .kernels import projected_sor
+
+
+class TimeStepError(ValueError):
+    """The time step breaks the monotonicity bound of the Allen-Cahn problem."""
+
+
+def check_time_step(dt, epsilon, b):
+    """Refuse ``dt >= epsilon**2 / b`` with the reason."""
+    bound = epsilon**2 / b
+    if not dt < bound:
+        raise TimeStepError(
+            f"dt = {dt:g} >= epsilon^2/b = {bound:.4g}: the Allen-Cahn problem is strictly "
+            "monotone only when dt < epsilon^2/b")
+
+
+class AllenCahn:
+    """Projected SOR solver of the Allen-Cahn VI on a quadtree.
+
+    Parameters
+    ----------
+    epsilon, b, alpha, dt : float
+        Interface width, curvature coefficient :math:`\\beta+\\gamma`, Robin parameter and
+        time step (:math:`\\Delta t < \\varepsilon^2/b`).
+    omega : float
+        Over-relaxation factor in (0, 2).
+    tol : float
+        Stop when a sweep changes no value by more than ``tol``.
+    """
+
+    def __init__(self, epsilon, b, alpha, dt, omega=1.3, tol=1e-9, maxiter=10000):
+        check_time_step(dt, epsilon, b)
+        if not 0.0 < omega < 2.0:
+            raise ValueError(f"omega must lie in (0, 2), got {omega}")
+        self.epsilon, self.b, self.alpha, self.dt = float(epsilon), float(b), float(alpha), float(dt)
+        self.omega, self.tol, self.maxiter = float(omega), float(tol), int(maxiter)
+        self.last_sweeps = 0
+
+    def forcing(self, u):
+        """The pressure term :math:`\\pi u/(4\\alpha)` of the paper."""
+        return np.pi / (4.0 * self.alpha) * u
+
+    def step(self, grid, phi_old, u):
+        """Solve for :math:`\\varphi^{n+1}` given :math:`\\varphi^n` and :math:`u^n`."""
+        phi_old = np.ascontiguousarray(phi_old, dtype=np.float64)
+        forcing = np.ascontiguousarray(self.forcing(u), dtype=np.float64)
+        phi = phi_old.copy()
+        st = grid.stencil
+        sweeps, change = projected_sor(st.indptr, st.indices, st.weight, st.diag, grid.area,
+                                       phi_old, forcing, self.epsilon, self.b, self.dt,
+                                       self.omega, self.tol, self.maxiter, phi)
+        if change >= self.tol:
+            raise RuntimeError(f"projected SOR stopped at change {change:.3g} after {sweeps} sweeps")
+        self.last_sweeps = sweeps
+        return phi
+
+    def curvature(self, phi, phi_old, u, kappa):
+        r"""Curvature extension (``curv_ext``) on the new interface, ``kappa`` elsewhere:
+
+        .. math::
+            \tilde\kappa^{n+1} = \frac{1}{b}\left(\frac{\varepsilon}{\Delta t}
+            (\varphi^{n+1} - \varphi^n) - \frac{\pi u^n}{4\alpha}\right)
+            \quad\text{where } |\varphi^{n+1}| < 1.
+        """
+        band = np.abs(phi) < 1.0
+        out = kappa.copy()
+        out[band] = (self.epsilon / self.dt * (phi[band] - phi_old[band])
+                     - self.forcing(u[band])) / self.b
+        return out

@@ -1,0 +1,114 @@
+r"""Where the grid must be fine: the refinement rules of DESIGN.md §2.
+
+Three target sizes: ``h_fine`` on the diffuse interface :math:`|\varphi| < 1` widened by a
+buffer band, ``h_interior`` where :math:`\varphi = 1` and ``h_coarse`` where
+:math:`\varphi = -1`. A rule is a callable ``rules(x, y, h, level) -> bool`` telling
+:func:`~phasetumour.grid.quadtree.build_quadtree` which nodes to split.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .quadtree import build_quadtree, cell_size, level_for
+
+
+@dataclass(frozen=True)
+class Levels:
+    """Levels of the three target sizes on a box (``coarse <= interior <= fine``)."""
+
+    box: float
+    coarse: int
+    interior: int
+    fine: int
+
+    @classmethod
+    def from_sizes(cls, box, h_fine, h_interior, h_coarse):
+        fine = level_for(box, h_fine)
+        coarse = min(level_for(box, h_coarse), fine)
+        interior = min(max(level_for(box, h_interior), coarse), fine)
+        return cls(box=float(box), coarse=coarse, interior=interior, fine=fine)
+
+    @property
+    def h_fine(self):
+        return cell_size(self.box, self.fine)
+
+
+def _half_diagonal(h):
+    return h / np.sqrt(2.0)
+
+
+def shape_rules(levels, signed_distance, half_width):
+    """Rules from the signed distance of the initial curve.
+
+    A node is split towards ``h_fine`` if it may hold a point within ``half_width``
+    (interface half-width plus buffer) of the curve, and towards ``h_interior`` if it
+    may hold a point inside. Both tests are exact because ``|grad d| = 1``.
+    """
+    def rules(x, y, h, level):
+        d = signed_distance(x, y)
+        reach = _half_diagonal(h)
+        split = np.abs(d) < half_width + reach
+        if level < levels.interior:
+            split |= d > -reach
+        return split if level < levels.fine else np.zeros_like(split)
+    return rules
+
+
+def phase_rules(levels, grid, phi, buffer):
+    """Rules from the phase field on the current grid.
+
+    The fine band is every point within ``buffer`` of a cell with :math:`|\\varphi| < 1`;
+    the interior is every cell with :math:`\\varphi = 1`.
+    """
+    band = np.abs(phi) < 1.0
+    inner = phi >= 1.0
+    h_band = grid.h[band].max() if band.any() else 0.0
+    band_tree = cKDTree(np.column_stack([grid.x[band], grid.y[band]])) if band.any() else None
+    inner_tree = cKDTree(np.column_stack([grid.x[inner], grid.y[inner]])) if inner.any() else None
+
+    def rules(x, y, h, level):
+        split = np.zeros(x.shape, bool)
+        if level >= levels.fine:
+            return split
+        pts = np.column_stack([x, y])
+        if band_tree is not None:
+            reach = buffer + _half_diagonal(h) + _half_diagonal(h_band)
+            dist, _ = band_tree.query(pts, distance_upper_bound=reach)
+            split |= dist < reach
+        if level < levels.interior and inner_tree is not None:
+            # A node holds an interior leaf iff that leaf's centre lies in it.
+            dist, _ = inner_tree.query(pts, p=np.inf, distance_upper_bound=h / 2)
+            split |= dist < h / 2
+        return split
+    return rules
+
+
+def grid_for_shape(levels, signed_distance, half_width):
+    """Initial quadtree for a curve given by its signed distance."""
+    return build_quadtree(levels.box, levels.coarse, levels.fine,
+                          shape_rules(levels, signed_distance, half_width))
+
+
+def grid_for_phase(levels, grid, phi, buffer):
+    """Quadtree adapted to the phase field ``phi`` living on ``grid``."""
+    return build_quadtree(levels.box, levels.coarse, levels.fine,
+                          phase_rules(levels, grid, phi, buffer))
+
+
+def fine_margin(grid, levels):
+    """Per leaf, distance from its centre to the nearest coarser-than-fine leaf.
+
+    Zero on coarser leaves, infinite when the grid is uniformly fine. The simulation
+    regrids before a cell with :math:`|\\varphi| < 1` gets closer than a guard distance.
+    """
+    fine = grid.level == levels.fine
+    margin = np.zeros(grid.n_cells)
+    if (~fine).sum() == 0:
+        margin[:] = np.inf
+        return margin
+    tree = cKDTree(np.column_stack([grid.x[~fine], grid.y[~fine]]))
+    dist, idx = tree.query(np.column_stack([grid.x[fine], grid.y[fine]]))
+    margin[fine] = dist - grid.h[~fine][idx] / 2
+    return margin

@@ -1,0 +1,102 @@
+"""HDF5 run files: the layout every solver writes and every reader relies on.
+
+Root attributes ``scenario`` (the TOML text as run), ``solver``, ``version``; group
+``history`` of 1-D float datasets extended every step; groups ``snapshots/000000``, ...
+each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
+"""
+
+import time
+
+import h5py
+import numpy as np
+
+from . import __version__
+
+
+class RunWriter:
+    """Write one run file, flushing the history at most every ``flush_seconds``."""
+
+    def __init__(self, path, scenario_text, solver, flush_seconds=1.0):
+        self.path = str(path)
+        self.file = h5py.File(self.path, "w")
+        self.file.attrs["scenario"] = scenario_text
+        self.file.attrs["solver"] = solver
+        self.file.attrs["version"] = __version__
+        self.history = self.file.create_group("history")
+        self.snapshots = self.file.create_group("snapshots")
+        self.flush_seconds = flush_seconds
+        self._last_flush = time.monotonic()
+
+    def append_history(self, row):
+        """Add one row (a mapping of names to floats), creating datasets on first use."""
+        for key, value in row.items():
+            if key not in self.history:
+                self.history.create_dataset(key, shape=(0,), maxshape=(None,),
+                                            dtype="f8", chunks=(1024,))
+            ds = self.history[key]
+            ds.resize((ds.shape[0] + 1,))
+            ds[-1] = value
+        if time.monotonic() - self._last_flush > self.flush_seconds:
+            self.flush()
+
+    def write_snapshot(self, t, arrays):
+        """Store the arrays of one snapshot at time ``t``; returns its index."""
+        index = len(self.snapshots)
+        group = self.snapshots.create_group(f"{index:06d}")
+        group.attrs["t"] = float(t)
+        for key, value in arrays.items():
+            group.create_dataset(key, data=np.asarray(value), compression="gzip",
+                                 compression_opts=1, shuffle=True)
+        self.flush()
+        return index
+
+    def flush(self):
+        self.file.flush()
+        self._last_flush = time.monotonic()
+
+    def close(self, **attrs):
+        """Record final attributes (such as how the run ended) and close."""
+        for key, value in attrs.items():
+            self.file.attrs[key] = value
+        self.file.close()
+
+
+def read_history(path):
+    """The history group as a dict of arrays."""
+    with h5py.File(path, "r") as f:
+        return {k: f["history"][k][()] for k in f["history"]}
+
+
+def read_snapshots(path):
+    """All snapshots as a list of ``(t, {name: array})``, in order."""
+    with h5py.File(path, "r") as f:
+        return [(float(g.attrs["t"]), {k: g[k][()] for k in g})
+                for _, g in sorted(f["snapshots"].items())]
+
+
+def summary(path):
+    """A few lines describing a run file, for ``python -m phasetumour show``."""
+    lines = []
+    with h5py.File(path, "r") as f:
+        attrs = dict(f.attrs)
+        first = attrs.get("scenario", "").splitlines()
+        name = next((ln.split("=", 1)[1].strip().strip('"') for ln in first
+                     if ln.startswith("name")), "?")
+        lines.append(f"{path}: scenario {name!r}, solver {attrs.get('solver')}, "
+                     f"phasetumour {attrs.get('version')}, ended: {attrs.get('ended', 'unknown')}")
+        hist = f["history"]
+        if "t" in hist and hist["t"].shape[0]:
+            t = hist["t"][()]
+            lines.append(f"history: {t.size} rows, t = {t[0]:g} .. {t[-1]:g}")
+            for key in ("area", "perimeter", "radius", "cells"):
+                if key in hist:
+                    v = hist[key][()]
+                    lines.append(f"  {key:<10} first {v[0]:.6g}  last {v[-1]:.6g}  "
+                                 f"min {v.min():.6g}  max {v.max():.6g}")
+        snaps = sorted(f["snapshots"].items())
+        times = ", ".join(f"{g.attrs['t']:g}" for _, g in snaps)
+        lines.append(f"snapshots: {len(snaps)} at t = {times}")
+        if snaps:
+            last = snaps[-1][1]
+            lines.append("  last: " + ", ".join(f"{k} {last[k].shape}" for k in last))
+    return "\n".join(lines)

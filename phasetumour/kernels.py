@@ -1,0 +1,95 @@
+r"""Compiled kernels on raw arrays (CSR stencil of a quadtree, cell values).
+
+Each kernel has a readable reference in :mod:`phasetumour.operators`; the tests check
+the two agree. Kernels work in place and take no Python objects, so numba caches them.
+"""
+
+import numpy as np
+
+from .jit import jit
+
+
+@jit
+def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, Q, alpha, beta,
+                      epsilon, data, rhs):
+    r"""Fill the diffuse-domain Robin matrix and right-hand side (``equation_phase_FEM_u``).
+
+    Row :math:`i` of the finite-volume form of
+    :math:`-\nabla\cdot(\zeta\nabla u) + \delta u/\alpha = \delta(Q - \beta\tilde\kappa) - \zeta`:
+
+    .. math::
+        \sum_f \zeta_f \frac{\ell_f}{d_f}(u_i - u_j) + |C_i|\frac{\delta_i}{\alpha} u_i
+        = |C_i|\left(\delta_i (Q - \beta\tilde\kappa_i) - \zeta_i\right),
+
+    with :math:`\zeta_f` the mean of the two cells. A row that is identically zero (the
+    cell and all its neighbours have :math:`\varphi = -1`) becomes the identity with a
+    zero right-hand side, so the pattern never changes and the matrix stays SPD.
+    """
+    n = indptr.size - 1
+    c_delta = 2.0 / (np.pi * epsilon)
+    for i in range(n):
+        zi = 0.5 * (1.0 + phi[i])
+        total = 0.0
+        for k in range(indptr[i], indptr[i + 1]):
+            j = indices[k]
+            if j == i:
+                continue
+            c = 0.5 * (zi + 0.5 * (1.0 + phi[j])) * weight[k]
+            data[k] = -c
+            total += c
+        d = c_delta * (1.0 - phi[i] * phi[i])
+        total += area[i] * d / alpha
+        if total > 0.0:
+            data[diag[i]] = total
+            rhs[i] = area[i] * (d * (Q - beta * kappa[i]) - zi)
+        else:
+            data[diag[i]] = 1.0
+            rhs[i] = 0.0
+
+
+@jit
+def projected_sor(indptr, indices, weight, diag, area, phi_old, forcing, epsilon, b, dt,
+                  omega, tol, maxiter, phi):
+    r"""Projected SOR for the double-obstacle Allen-Cahn VI (``equation_phase_FEM_v``).
+
+    Solves, with :math:`K` the finite-volume stiffness (:math:`-|C|\Delta_h`),
+
+    .. math::
+        \left(\tfrac{\varepsilon}{\Delta t} - \tfrac{b}{\varepsilon}\right)|C|\varphi
+        + b\varepsilon K\varphi = |C|\left(\tfrac{\varepsilon}{\Delta t}\varphi^n + f\right)
+        \quad\text{subject to } |\varphi| \le 1,
+
+    in the complementarity sense, ``phi`` (the initial guess) updated in place. The
+    matrix is an SPD M-matrix iff :math:`\Delta t < \varepsilon^2/b`, and PSOR then
+    converges for :math:`0 < \omega < 2`. Returns the number of sweeps and the last
+    sweep's largest change.
+    """
+    n = indptr.size - 1
+    mass = epsilon / dt - b / epsilon
+    diffusion = b * epsilon
+    change = 0.0
+    sweeps = 0
+    for sweep in range(maxiter):
+        change = 0.0
+        for i in range(n):
+            a_ii = area[i] * mass
+            s = area[i] * (epsilon / dt * phi_old[i] + forcing[i])
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                if j != i:
+                    w = diffusion * weight[k]
+                    a_ii += w
+                    s += w * phi[j]
+            new = phi[i] + omega * (s / a_ii - phi[i])
+            if new > 1.0:
+                new = 1.0
+            elif new < -1.0:
+                new = -1.0
+            delta = abs(new - phi[i])
+            if delta > change:
+                change = delta
+            phi[i] = new
+        sweeps = sweep + 1
+        if change < tol:
+            break
+    return sweeps, change

@@ -1,0 +1,143 @@
+r"""One time step of the phase-field scheme on an adaptive quadtree (DESIGN.md §2).
+
+The state after every step is consistent: :math:`u` is the pressure of the current
+:math:`\varphi` and :math:`\tilde\kappa`. A step is
+
+1. :math:`\varphi^{n+1}` from the Allen-Cahn VI driven by :math:`u^n`;
+2. :math:`\tilde\kappa^{n+1}` from the curvature extension (only when :math:`\beta > 0`);
+3. a new quadtree if the interface came close to the edge of the fine band;
+4. :math:`u^{n+1}` from the pressure problem, warm-started from :math:`u^n`.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .allen_cahn import AllenCahn
+from .grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
+from .grid.transfer import Transfer
+from .phasefield import initial_phi, measures
+from .pressure import PressureSolver
+
+
+class SimulationError(RuntimeError):
+    """The run cannot go on (the tissue reached the box, or vanished)."""
+
+
+@dataclass
+class State:
+    """Fields on the current grid at time ``t`` after ``step`` steps."""
+
+    t: float
+    step: int
+    grid: object
+    phi: np.ndarray
+    u: np.ndarray
+    kappa: np.ndarray
+    margin: np.ndarray = field(repr=False)
+
+
+class PhaseFieldStepper:
+    """Advance the phase-field model by fixed steps ``dt``.
+
+    Parameters
+    ----------
+    model : phasetumour.model.Model
+        Q, alpha, beta, gamma.
+    shape : phasetumour.shapes.Shape
+        Initial curve :math:`\\Gamma(0)`.
+    config : phasetumour.scenario.PhaseFieldConfig
+        epsilon, dt, box, target sizes, buffer, solver tolerances.
+    """
+
+    def __init__(self, model, shape, config):
+        self.model, self.shape, self.config = model, shape, config
+        self.epsilon, self.dt = config.epsilon, config.dt
+        self.levels = Levels.from_sizes(config.box, config.h_fine, config.h_interior,
+                                        config.h_coarse)
+        self.buffer = config.buffer
+        # Regrid before the band is closer than this to a coarser cell.
+        self.guard = 0.5 * self.buffer
+        self.allen_cahn = AllenCahn(config.epsilon, model.b, model.alpha, config.dt,
+                                    tol=config.ac_tol)
+        self.pressure = PressureSolver(model.Q, model.alpha, model.beta, config.epsilon,
+                                       tol=config.pressure_tol)
+        self.timings = dict.fromkeys(("pressure_setup", "pressure_solve", "allen_cahn",
+                                      "regrid"), 0.0)
+        self.regrids = 0
+        self.last = {"pressure_iterations": 0, "ac_sweeps": 0}
+
+    def initial_state(self):
+        """:math:`\\varphi^0` (``phiid``), :math:`\\tilde\\kappa^0` and the pressure."""
+        start = time.perf_counter()
+        half_width = np.pi * self.epsilon / 2 + self.buffer
+        grid = grid_for_shape(self.levels, self.shape.signed_distance, half_width)
+        phi = initial_phi(self.shape.signed_distance(grid.x, grid.y), self.epsilon)
+        if self.model.beta > 0:
+            kappa = self.shape.closest_curvature(grid.x, grid.y)
+        else:
+            kappa = np.zeros(grid.n_cells)
+        self.timings["regrid"] += time.perf_counter() - start
+        state = State(0.0, 0, grid, phi, np.zeros(grid.n_cells), kappa,
+                      fine_margin(grid, self.levels))
+        self._check(state)
+        self.pressure.set_grid(grid)
+        self._solve_pressure(state)
+        return state
+
+    def step(self, state):
+        """Advance ``state`` by one step in place."""
+        start = time.perf_counter()
+        phi = self.allen_cahn.step(state.grid, state.phi, state.u)
+        if self.model.beta > 0:
+            state.kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa)
+        state.phi = phi
+        self.timings["allen_cahn"] += time.perf_counter() - start
+        self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
+        state.step += 1
+        state.t = state.step * self.dt
+        self._check(state)
+        if np.any(state.margin[np.abs(state.phi) < 1.0] < self.guard):
+            self.regrid(state)
+        self._solve_pressure(state)
+
+    def regrid(self, state):
+        """Move all fields to a quadtree adapted to the current interface."""
+        start = time.perf_counter()
+        grid = grid_for_phase(self.levels, state.grid, state.phi, self.buffer)
+        move = Transfer(state.grid, grid)
+        state.phi, state.u, state.kappa = move(state.phi), move(state.u), move(state.kappa)
+        state.grid = grid
+        state.margin = fine_margin(grid, self.levels)
+        self.pressure.set_grid(grid)
+        self.regrids += 1
+        self.timings["regrid"] += time.perf_counter() - start
+
+    def _solve_pressure(self, state):
+        state.u, info = self.pressure.solve(state.phi, state.kappa, state.u)
+        self.timings["pressure_setup"] += info.setup_seconds
+        self.timings["pressure_solve"] += info.solve_seconds
+        self.last["pressure_iterations"] = info.iterations
+
+    def _check(self, state):
+        band = np.abs(state.phi) < 1.0
+        if np.any(band & state.grid.on_boundary()):
+            raise SimulationError(f"the interface reached the edge of the box at t = {state.t:g}; "
+                                  "enlarge phase_field.box")
+        if not np.any(state.phi > -1.0):
+            raise SimulationError(f"the tissue vanished at t = {state.t:g}")
+
+    def diagnostics(self, state):
+        """History row: t, area, perimeter, radius and solver counters."""
+        area, perimeter, radius = measures(state.phi, state.grid.area, self.epsilon)
+        return {"t": state.t, "area": area, "perimeter": perimeter, "radius": radius,
+                "cells": float(state.grid.n_cells),
+                "pressure_iterations": float(self.last["pressure_iterations"]),
+                "ac_sweeps": float(self.last["ac_sweeps"])}
+
+    def snapshot(self, state):
+        """Arrays of a snapshot: cell centres and sizes, phi and u."""
+        g = state.grid
+        return {"x": g.x, "y": g.y, "h": g.h, "phi": state.phi, "u": state.u,
+                "kappa": state.kappa}

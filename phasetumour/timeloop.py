@@ -1,0 +1,44 @@
+"""The time loop: steps a stepper to ``t_end`` and tells its trackers what happened.
+
+The loop owns no numerics and writes nothing itself. Trackers (:mod:`phasetumour.trackers`)
+implement ``start(state)``, ``step(state)`` and ``finish(state, reason)``; ``finish`` runs
+whatever ended the loop: the end time, Ctrl-C or a solver error.
+"""
+
+import math
+
+
+def step_count(t_end, dt):
+    """Number of fixed steps of size ``dt`` that reach ``t_end`` (rounding to the nearest
+    step when ``t_end`` is a multiple of ``dt`` up to round-off)."""
+    n = t_end / dt
+    return max(1, round(n) if abs(n - round(n)) < 1e-9 * max(n, 1.0) else math.ceil(n))
+
+
+def run(stepper, t_end, trackers=()):
+    """Advance ``stepper`` from its initial state to ``t_end``.
+
+    Returns
+    -------
+    state : the final state
+    reason : str
+        ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message>"``.
+    """
+    state = stepper.initial_state()
+    n_steps = step_count(t_end, stepper.dt)
+    for tracker in trackers:
+        tracker.start(state, n_steps)
+    reason = "done"
+    try:
+        while state.step < n_steps:
+            stepper.step(state)
+            for tracker in trackers:
+                tracker.step(state)
+    except KeyboardInterrupt:
+        reason = "interrupted"
+    except RuntimeError as exc:
+        reason = f"error: {exc}"
+    finally:
+        for tracker in trackers:
+            tracker.finish(state, reason)
+    return state, reason
