@@ -1,0 +1,43 @@
+"""Wire a scenario to a stepper, the time loop, the run file and the progress bar."""
+
+from dataclasses import dataclass
+
+from .allen_cahn import check_time_step
+from .io import RunWriter
+from .model import Model
+from .shapes import make_shape
+from .stepper import PhaseFieldStepper
+from .timeloop import run
+from .trackers import HistoryTracker, ProgressTracker, SnapshotTracker
+
+SOLVER = "phase-field"
+
+
+@dataclass
+class Job:
+    """A validated scenario and the stepper built for it."""
+
+    scenario: object
+    stepper: PhaseFieldStepper
+
+
+def prepare(scenario):
+    """Build the stepper for ``scenario``; ``ValueError`` names what cannot run."""
+    if scenario.solver != SOLVER:
+        raise ValueError(f"solver = {scenario.solver!r} is not available yet; "
+                         f"use solver = {SOLVER!r}")
+    model = Model(**scenario.model)
+    config = scenario.phase_field
+    check_time_step(config.dt, config.epsilon, model.b)
+    stepper = PhaseFieldStepper(model, make_shape(scenario.initial), config)
+    return Job(scenario, stepper)
+
+
+def execute(job, path, quiet=False):
+    """Run ``job`` to its end time writing ``path``; returns the final state and why it ended."""
+    scenario, stepper = job.scenario, job.stepper
+    writer = RunWriter(path, scenario.text, SOLVER)
+    trackers = [HistoryTracker(writer, stepper),
+                ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
+                SnapshotTracker(writer, stepper, scenario.output.snapshot_every)]
+    return run(stepper, scenario.output.t_end, trackers)
