@@ -1,0 +1,38 @@
+"""The Allen-Cahn step alone: time-step bound and pure curvature flow."""
+
+import numpy as np
+import pytest
+
+from phasetumour.allen_cahn import AllenCahn, TimeStepError
+from phasetumour.grid.refinement import Levels, grid_for_shape
+from phasetumour.phasefield import initial_phi, measures
+
+
+def test_time_step_bound_is_refused():
+    with pytest.raises(TimeStepError, match="strictly monotone only when dt < epsilon"):
+        AllenCahn(epsilon=0.1, b=1.0, alpha=1.0, dt=0.1**2 / 1.0)
+    with pytest.raises(TimeStepError):
+        AllenCahn(epsilon=0.1, b=2.0, alpha=1.0, dt=0.008)
+    AllenCahn(epsilon=0.1, b=1.0, alpha=1.0, dt=0.0099)
+
+
+def test_circle_under_curvature_flow_follows_exact_radius():
+    """With u = 0 the circle moves by V = b kappa = -b/R, so R^2 = R0^2 - 2 b t."""
+    eps, b, dt, R0, t_end = 0.05, 1.0, 1e-3, 1.0, 0.2
+    levels = Levels.from_sizes(1.2, eps / 4, 0.1, 0.3)
+    sdf = lambda x, y: R0 - np.hypot(x, y)  # noqa: E731
+    # Fine over the whole annulus the interface sweeps, so no regridding is needed.
+    grid = grid_for_shape(levels, lambda x, y: sdf(x, y) - 0.12, 0.25)
+    phi = initial_phi(sdf(grid.x, grid.y), eps)
+    solver = AllenCahn(eps, b=b, alpha=1.0, dt=dt)
+    u = np.zeros(grid.n_cells)
+    radii, times = [], []
+    for n in range(1, round(t_end / dt) + 1):
+        phi = solver.step(grid, phi, u)
+        if n % 50 == 0:
+            radii.append(measures(phi, grid.area, eps)[2])
+            times.append(n * dt)
+    exact = np.sqrt(R0**2 - 2 * b * np.array(times))
+    error = np.abs(np.array(radii) - exact) / exact
+    print("curvature flow relative radius error", error)
+    assert error.max() < 0.01, error

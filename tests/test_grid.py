@@ -1,0 +1,120 @@
+"""The quadtree: balance, face geometry, conservative transfer, a converging Poisson solve."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from phasetumour.grid import uniform_grid
+from phasetumour.grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
+from phasetumour.grid.transfer import Transfer
+from phasetumour.operators import stiffness
+from phasetumour.phasefield import initial_phi
+
+EPS = 0.075
+
+
+def circle(R, cx=0.0):
+    return lambda x, y: R - np.hypot(x - cx, y)
+
+
+@pytest.fixture(scope="module")
+def levels():
+    return Levels.from_sizes(3.0, 0.025, 0.05, 0.4)
+
+
+@pytest.fixture(scope="module")
+def grids(levels):
+    """An initial grid and the grid after the interface moved and the grid followed."""
+    first = grid_for_shape(levels, circle(1.5), np.pi * EPS / 2 + 0.1)
+    moved = initial_phi(circle(1.3, 0.4)(first.x, first.y), EPS)
+    second = grid_for_phase(levels, first, moved, 0.1)
+    return first, second
+
+
+def level_jump(grid):
+    f = grid.faces
+    return np.abs(grid.level[f.a] - grid.level[f.b])
+
+
+def test_levels_follow_target_sizes(levels):
+    assert (levels.coarse, levels.interior, levels.fine) == (4, 7, 8)
+    assert levels.h_fine == pytest.approx(6.0 / 256)
+
+
+def test_two_to_one_balance_after_regridding(grids):
+    for grid in grids:
+        assert level_jump(grid).max() == 1  # there are jumps, none of more than one level
+    assert grids[0].n_cells != grids[1].n_cells
+
+
+def test_leaves_tile_the_box_in_morton_order(grids):
+    for grid in grids:
+        assert grid.area.sum() == pytest.approx(36.0, rel=1e-14)
+        assert np.all(np.diff(grid.morton) > 0)
+        assert np.array_equal(np.diff(grid.morton), (grid.span**2)[:-1])
+
+
+def test_face_normals_times_lengths_sum_to_zero(grids):
+    for grid in grids:
+        f, n = grid.faces, grid.n_cells
+        inner = ~grid.on_boundary()
+        for axis in (0, 1):
+            w = f.length * (f.axis == axis)
+            closure = np.bincount(f.a, w, n) - np.bincount(f.b, w, n)
+            assert np.abs(closure[inner]).max() == 0.0
+        perimeter = np.bincount(f.a, f.length, n) + np.bincount(f.b, f.length, n)
+        assert np.allclose(perimeter[inner], 4 * grid.h[inner], rtol=0, atol=1e-14)
+
+
+def test_fine_band_covers_the_interface(levels, grids):
+    first, second = grids
+    phi = initial_phi(circle(1.3, 0.4)(first.x, first.y), EPS)
+    moved = Transfer(first, second)(phi)
+    band = np.abs(moved) < 1
+    assert np.all(second.level[band] == levels.fine)
+    assert fine_margin(second, levels)[band].min() >= 0.1 - levels.h_fine
+
+
+def test_transfer_is_conservative_and_copies_on_refinement(grids):
+    first, second = grids
+    rng = np.random.default_rng(0)
+    values = rng.normal(size=first.n_cells)
+    moved = Transfer(first, second)(values)
+    assert np.dot(moved, second.area) == pytest.approx(np.dot(values, first.area), rel=1e-13)
+    back = Transfer(second, first)(moved)
+    assert np.dot(back, first.area) == pytest.approx(np.dot(values, first.area), rel=1e-13)
+    same = np.isin(second.morton, first.morton) & np.isin(
+        second.level, first.level)
+    # Leaves that are finer on the new grid copy the old value exactly.
+    finer = Transfer(first, second)
+    parent = finer.src[np.searchsorted(np.union1d(first.morton, second.morton), second.morton)]
+    refined = second.level > first.level[parent]
+    assert np.array_equal(moved[refined], values[parent[refined]])
+    assert same.any()
+
+
+def test_uniform_grid_is_one_level():
+    grid = uniform_grid(1.0, 4)
+    assert grid.n_cells == 256 and np.all(grid.level == 4)
+    assert grid.faces.a.size == 2 * 16 * 15
+
+
+def poisson_error(base, fine):
+    """-Laplace(u) + u = f with zero flux on [-1, 1]^2, u = cos(pi x) cos(pi y), on a grid
+    refined around a circle (so the solution crosses level jumps)."""
+    levels = Levels(box=1.0, coarse=base, interior=base + 1, fine=fine)
+    grid = grid_for_shape(levels, circle(0.5), 0.05)
+    exact = np.cos(np.pi * grid.x) * np.cos(np.pi * grid.y)
+    A = stiffness(grid) + sp.diags(grid.area)
+    u = spla.spsolve(A.tocsc(), grid.area * (2 * np.pi**2 + 1) * exact)
+    return np.abs(u - exact).max(), level_jump(grid).max(), grid.h.max()
+
+
+def test_manufactured_poisson_converges_across_level_jumps():
+    results = [poisson_error(b, b + 2) for b in (3, 4, 5, 6)]
+    errors = np.array([r[0] for r in results])
+    h = np.array([r[2] for r in results])
+    assert all(r[1] == 1 for r in results)
+    rate = np.polyfit(np.log(h), np.log(errors), 1)[0]
+    assert rate > 0.9, (errors, rate)

@@ -1,0 +1,75 @@
+"""Each numba kernel against its numpy reference in phasetumour.operators."""
+
+import numpy as np
+import pytest
+
+from phasetumour.allen_cahn import AllenCahn
+from phasetumour.grid.refinement import Levels, grid_for_shape
+from phasetumour.operators import allen_cahn_residual, pressure_system, projected_jacobi
+from phasetumour.phasefield import initial_phi
+from phasetumour.pressure import PressureSolver
+
+EPS = 0.1
+
+
+@pytest.fixture(scope="module")
+def setting():
+    levels = Levels.from_sizes(1.6, 0.05, 0.1, 0.4)
+    sdf = lambda x, y: 0.9 - np.hypot(x / 1.2, y)  # noqa: E731
+    grid = grid_for_shape(levels, sdf, np.pi * EPS / 2 + 0.1)
+    phi = initial_phi(sdf(grid.x, grid.y), EPS)
+    rng = np.random.default_rng(1)
+    kappa = rng.normal(size=grid.n_cells)
+    return grid, phi, kappa
+
+
+def test_pressure_assembly_matches_reference(setting):
+    grid, phi, kappa = setting
+    solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS)
+    solver.set_grid(grid)
+    A, b = solver.assemble(phi, kappa)
+    A_ref, b_ref = pressure_system(grid, phi, kappa, 1.2, 0.7, 0.3, EPS)
+    assert abs(A - A_ref).max() < 1e-14
+    assert np.abs(b - b_ref).max() < 1e-15
+    assert abs(A - A.T).max() == 0.0
+
+
+def test_pressure_solve_reaches_its_tolerance(setting):
+    grid, phi, kappa = setting
+    solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, tol=1e-10)
+    solver.set_grid(grid)
+    u, info = solver.solve(phi, kappa)
+    A, b = pressure_system(grid, phi, kappa, 1.2, 0.7, 0.3, EPS)
+    outside = phi <= -1
+    u_full = np.linalg.solve(A.toarray(), b)
+    assert np.abs(u - np.where(outside, 0.0, u_full)).max() < 1e-7
+    assert info.rebuilt and info.iterations > 0
+    # Warm start from the solution and the same matrix: (almost) nothing left to do.
+    _, again = solver.solve(phi, kappa, u_full)
+    assert not again.rebuilt and again.iterations <= 1
+
+
+def test_projected_sor_matches_projected_jacobi(setting):
+    grid, phi, _ = setting
+    u = 2.0 * np.sin(3 * grid.x) - 1.0  # forces both contact sets to appear
+    solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=5e-3, tol=1e-13)
+    new = solver.step(grid, phi, u)
+    ref = projected_jacobi(grid, phi, solver.forcing(u), EPS, 0.5, 5e-3, tol=1e-13)
+    assert np.abs(new - ref).max() < 1e-10
+
+
+def test_allen_cahn_solution_satisfies_complementarity(setting):
+    grid, phi, _ = setting
+    u = 2.0 * np.sin(3 * grid.x) - 1.0
+    dt = 5e-3
+    solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=dt, tol=1e-12)
+    new = solver.step(grid, phi, u)
+    r = allen_cahn_residual(grid, new, phi, solver.forcing(u), EPS, 0.5, dt)
+    free, top, bottom = np.abs(new) < 1, new == 1.0, new == -1.0
+    assert free.sum() > 50 and top.sum() > 50 and bottom.sum() > 50
+    # The residual's scale: a change tol in phi moves r by about (eps/dt + 4 b eps/h^2) tol.
+    scale = (EPS / dt + 4 * 0.5 * EPS / grid.h.min() ** 2) * 1e-12 * 10
+    assert np.abs(r[free]).max() < scale
+    assert r[top].max() <= scale
+    assert r[bottom].min() >= -scale
+    assert np.abs(new).max() <= 1.0
