@@ -31,7 +31,7 @@ def check_time_step(dt, epsilon, b):
 
 
 class AllenCahn:
-    """Projected SOR solver of the Allen-Cahn VI on a quadtree.
+    r"""Projected SOR solver of the Allen-Cahn VI on a quadtree.
 
     Parameters
     ----------

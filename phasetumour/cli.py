@@ -19,7 +19,8 @@ class UserError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):
-        raise UserError(f"{self.prog}: {message}")
+        command = self.prog.removeprefix("phasetumour").strip()
+        raise UserError(f"{command}: {message}" if command else message)
 
 
 def _runs_directory():
@@ -40,7 +41,8 @@ def _output_path(directory, name):
 
 def cmd_run(args):
     from .scenario import ScenarioError, load_scenario
-    from .simulation import prepare, execute
+    from .simulation import execute, prepare
+    from .stepper import SimulationError
 
     try:
         scenario = load_scenario(args.file, overrides=args.set or (), t_end=args.t_end)
@@ -51,7 +53,7 @@ def cmd_run(args):
         raise UserError(str(exc)) from None
     try:
         job = prepare(scenario)
-    except ValueError as exc:
+    except (ValueError, SimulationError) as exc:
         raise UserError(f"{args.file}: {exc}") from None
     path = _output_path(args.out, scenario.name)
     try:
@@ -133,8 +135,12 @@ def main(argv=None):
         args = build_parser().parse_args(argv)
         return args.func(args)
     except UserError as exc:
-        print(f"phasetumour: error: {exc}", file=sys.stderr)
+        # Library messages (HDF5's among them) may span lines: the user gets one.
+        print("phasetumour: error: " + " ".join(str(exc).split()), file=sys.stderr)
         return EXIT_USER_ERROR
+    except KeyboardInterrupt:
+        print("phasetumour: interrupted before the run started", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

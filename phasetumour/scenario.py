@@ -433,18 +433,19 @@ def _check_circles(doc: dict) -> None:
 
 
 def _check_fits(doc: dict) -> None:
-    # The initial profile needs the whole band |d| < pi*eps/2 inside D.
+    # The initial profile needs the whole band |d| < pi*eps/2 inside D, clear of the
+    # boundary cells (the solver stops when the band touches them).
     init, pf = doc["initial"], doc["phase_field"]
     shape = _SHAPES[init["shape"]]
     reach = max(
         abs(c[axis]) + half[axis] for c, half in shape.pieces(init) for axis in (0, 1)
     )
-    margin = math.pi * pf["epsilon"] / 2
+    margin = math.pi * pf["epsilon"] / 2 + pf["h_fine"]
     if reach + margin > pf["box"]:
         raise _error(
             f"initial.{shape.size_key}",
             f"the initial {init['shape']} reaches {reach:.4g} from the origin in x or y, "
-            f"more than phase_field.box - pi*epsilon/2 = {pf['box'] - margin:.4g} "
+            f"more than phase_field.box - pi*epsilon/2 - h_fine = {pf['box'] - margin:.4g} "
             "(the interface band must fit in the box)",
         )
 

@@ -15,14 +15,19 @@ SOLVER = "phase-field"
 
 @dataclass
 class Job:
-    """A validated scenario and the stepper built for it."""
+    """A validated scenario, the stepper built for it and the initial state."""
 
     scenario: object
     stepper: PhaseFieldStepper
+    state: object
 
 
 def prepare(scenario):
-    """Build the stepper for ``scenario``; ``ValueError`` names what cannot run."""
+    """Build the stepper and initial state for ``scenario``.
+
+    Everything that can refuse a scenario happens here, before any file is opened;
+    ``ValueError`` (or :class:`~phasetumour.stepper.SimulationError`) names the problem.
+    """
     if scenario.solver != SOLVER:
         raise ValueError(f"solver = {scenario.solver!r} is not available yet; "
                          f"use solver = {SOLVER!r}")
@@ -30,7 +35,7 @@ def prepare(scenario):
     config = scenario.phase_field
     check_time_step(config.dt, config.epsilon, model.b)
     stepper = PhaseFieldStepper(model, make_shape(scenario.initial), config)
-    return Job(scenario, stepper)
+    return Job(scenario, stepper, stepper.initial_state())
 
 
 def execute(job, path, quiet=False):
@@ -40,4 +45,4 @@ def execute(job, path, quiet=False):
     trackers = [HistoryTracker(writer, stepper),
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
                 SnapshotTracker(writer, stepper, scenario.output.snapshot_every)]
-    return run(stepper, scenario.output.t_end, trackers)
+    return run(stepper, scenario.output.t_end, trackers, state=job.state)

@@ -87,23 +87,28 @@ class PhaseFieldStepper:
         return state
 
     def step(self, state):
-        """Advance ``state`` by one step in place."""
+        """Advance ``state`` by one step in place.
+
+        The new fields are assigned only once all of them are known, so an interrupt
+        in the middle of a step leaves the previous, consistent state.
+        """
         start = time.perf_counter()
         phi = self.allen_cahn.step(state.grid, state.phi, state.u)
+        kappa = state.kappa
         if self.model.beta > 0:
-            state.kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa)
-        state.phi = phi
+            kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa)
         self.timings["allen_cahn"] += time.perf_counter() - start
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
-        state.step += 1
-        state.t = state.step * self.dt
-        self._check(state)
-        if np.any(state.margin[np.abs(state.phi) < 1.0] < self.guard):
-            self.regrid(state)
-        self._solve_pressure(state)
+        new = State(state.t, state.step + 1, state.grid, phi, state.u, kappa, state.margin)
+        new.t = new.step * self.dt
+        self._check(new)
+        if np.any(new.margin[np.abs(new.phi) < 1.0] < self.guard):
+            self.regrid(new)
+        self._solve_pressure(new)
+        state.__dict__.update(new.__dict__)
 
     def regrid(self, state):
-        """Move all fields to a quadtree adapted to the current interface."""
+        """Move all fields of ``state`` to a quadtree adapted to its interface."""
         start = time.perf_counter()
         grid = grid_for_phase(self.levels, state.grid, state.phi, self.buffer)
         move = Transfer(state.grid, grid)

@@ -15,8 +15,8 @@ def step_count(t_end, dt):
     return max(1, round(n) if abs(n - round(n)) < 1e-9 * max(n, 1.0) else math.ceil(n))
 
 
-def run(stepper, t_end, trackers=()):
-    """Advance ``stepper`` from its initial state to ``t_end``.
+def run(stepper, t_end, trackers=(), state=None):
+    """Advance ``state`` (by default the stepper's initial state) to ``t_end``.
 
     Returns
     -------
@@ -24,7 +24,8 @@ def run(stepper, t_end, trackers=()):
     reason : str
         ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message>"``.
     """
-    state = stepper.initial_state()
+    if state is None:
+        state = stepper.initial_state()
     n_steps = step_count(t_end, stepper.dt)
     for tracker in trackers:
         tracker.start(state, n_steps)

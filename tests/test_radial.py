@@ -24,7 +24,7 @@ def radial_run(request):
     scenario = load_scenario(RUNS / f"{request.param}.toml")
     job = prepare(scenario)
     memory = MemoryTracker(job.stepper)
-    state, reason = run(job.stepper, scenario.output.t_end, [memory])
+    state, reason = run(job.stepper, scenario.output.t_end, [memory], state=job.state)
     assert reason == "done"
     return scenario, job.stepper, state, memory
 
