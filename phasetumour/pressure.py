@@ -7,7 +7,16 @@ r"""The diffuse-domain Robin pressure solve (``equation_phase_FEM_u``).
 
 then :math:`u^n := 0` where :math:`\varphi^n = -1`. The SPD M-matrix is solved by CG
 preconditioned with a Ruge-Stuben hierarchy, warm-started from the previous pressure.
-The hierarchy is rebuilt only on a new grid or when CG's iteration count climbs.
+
+Reuse across steps (measured on the radial case, 14k cells, rtol 1e-8): a hierarchy
+left as built needs about 0.55 more CG iterations per step it ages (14 one step after
+setup, 47 sixty steps later); one setup costs about as much as 13 iterations. So the
+hierarchy is kept until the iterations it has cost beyond its first solve add up to
+the time of one setup (the ski-rental rule, within a factor two of the best schedule).
+Refreshing only the Galerkin products on a frozen interpolation every step was also
+measured (4 ms a step, the count still climbing 0.16 per step) and did not pay. A
+forward Gauss-Seidel pre-sweep with a backward post-sweep (still a symmetric cycle)
+made a solve 37 % cheaper than symmetric sweeps for one extra iteration.
 """
 
 import time
@@ -46,14 +55,13 @@ class PressureSolver:
         Model and interface parameters.
     tol : float
         Relative residual at which CG stops.
-    rebuild_factor : float
-        Rebuild the hierarchy before a solve once the previous solve needed more than
-        ``rebuild_factor`` times (plus two) the iterations of the first solve with it.
+    maxiter : int
+        CG iterations after which the solve counts as failed.
     """
 
-    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, rebuild_factor=1.5, maxiter=1000):
+    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, maxiter=1000):
         self.Q, self.alpha, self.beta, self.epsilon = float(Q), float(alpha), float(beta), float(epsilon)
-        self.tol, self.rebuild_factor, self.maxiter = tol, rebuild_factor, maxiter
+        self.tol, self.maxiter = tol, maxiter
         self.grid = None
         self.rebuilds = 0
 
@@ -69,8 +77,6 @@ class PressureSolver:
         self._rows = np.repeat(np.arange(n), np.diff(st.indptr))
         self.rhs = np.zeros(n)
         self._hierarchy = None
-        self._baseline = None
-        self._last_iterations = 0
 
     def assemble(self, phi, kappa):
         """Fill the matrix and right-hand side in place for the current fields."""
@@ -81,8 +87,7 @@ class PressureSolver:
         return self.matrix, self.rhs
 
     def _stale(self):
-        return (self._hierarchy is None
-                or self._last_iterations > self.rebuild_factor * self._baseline + 2)
+        return self._hierarchy is None or self._excess_seconds > self._setup_seconds
 
     def solve(self, phi, kappa, u0=None):
         """Pressure for ``phi`` and the curvature extension ``kappa``.
@@ -99,20 +104,29 @@ class PressureSolver:
         self.scaled.data[:] = A.data * d[self._rows] * d[A.indices]
         rebuilt = self._stale()
         if rebuilt:
-            coarse = self.scaled.copy()
-            coarse.eliminate_zeros()
-            self._hierarchy = pyamg.ruge_stuben_solver(coarse, max_coarse=50)
-            self._preconditioner = self._hierarchy.aspreconditioner(cycle="V")
-            self.rebuilds += 1
+            self._setup()
         setup = time.perf_counter() - start
         y0 = None if u0 is None else u0 / d
         y, iterations = self._cg(self.scaled, b * d, y0)
+        solve = time.perf_counter() - start - setup
         if rebuilt:
-            self._baseline = max(iterations, 1)
-        self._last_iterations = iterations
+            self._baseline = iterations
+            self._setup_seconds, self._excess_seconds = setup, 0.0
+        elif iterations > self._baseline:
+            self._excess_seconds += solve * (iterations - self._baseline) / iterations
         u = y * d
         u[phi <= -1.0] = 0.0
-        return u, PressureInfo(iterations, rebuilt, setup, time.perf_counter() - start - setup)
+        return u, PressureInfo(iterations, rebuilt, setup, solve)
+
+    def _setup(self):
+        fine = self.scaled.copy()
+        fine.eliminate_zeros()
+        self._hierarchy = pyamg.ruge_stuben_solver(
+            fine, max_coarse=50,
+            presmoother=("gauss_seidel", {"sweep": "forward"}),
+            postsmoother=("gauss_seidel", {"sweep": "backward"}))
+        self._preconditioner = self._hierarchy.aspreconditioner(cycle="V")
+        self.rebuilds += 1
 
     def _cg(self, A, b, x0):
         count = [0]
