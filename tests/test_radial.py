@@ -19,18 +19,43 @@ from phasetumour.trackers import MemoryTracker
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 
 
+class FineBandWatch:
+    """Count the steps at which a cell of the diffuse interface is not a finest cell."""
+
+    def __init__(self, stepper):
+        self.stepper, self.bad_steps, self.steps = stepper, 0, 0
+
+    def start(self, state, n_steps):
+        self.step(state)
+
+    def step(self, state):
+        band = np.abs(state.phi) < 1.0
+        self.bad_steps += bool(np.any(state.grid.level[band] != self.stepper.levels.fine))
+        self.steps += 1
+
+    def finish(self, state, reason):
+        pass
+
+
 @pytest.fixture(scope="module", params=["radial-a1-b0.1", "radial-a1-g0.1"])
 def radial_run(request):
     scenario = load_scenario(RUNS / f"{request.param}.toml")
     job = prepare(scenario)
-    memory = MemoryTracker(job.stepper)
-    state, reason = run(job.stepper, scenario.output.t_end, [memory], state=job.state)
+    memory, watch = MemoryTracker(job.stepper), FineBandWatch(job.stepper)
+    state, reason = run(job.stepper, scenario.output.t_end, [memory, watch], state=job.state)
     assert reason == "done"
-    return scenario, job.stepper, state, memory
+    return scenario, job.stepper, state, memory, watch
+
+
+def test_interface_never_leaves_the_fine_band(radial_run):
+    scenario, stepper, state, memory, watch = radial_run
+    assert stepper.regrids >= 2  # the grid did follow the growing circle
+    assert watch.steps == state.step + 1
+    assert watch.bad_steps == 0
 
 
 def test_radius_follows_exact_solution(radial_run):
-    scenario, stepper, state, memory = radial_run
+    scenario, stepper, state, memory, _ = radial_run
     model = Model(**scenario.model)
     t = memory.column("t")
     exact = radial_radius(t, scenario.initial["radius"], model)
@@ -41,7 +66,7 @@ def test_radius_follows_exact_solution(radial_run):
 
 
 def test_pressure_along_a_ray(radial_run):
-    scenario, stepper, state, memory = radial_run
+    scenario, stepper, state, memory, _ = radial_run
     model = Model(**scenario.model)
     R = radial_radius(state.t, scenario.initial["radius"], model)
     g = state.grid
