@@ -10,6 +10,12 @@ vanishes where :math:`|\varphi^{n+1}| < 1`, is :math:`\le 0` where :math:`\varph
 and :math:`\ge 0` where :math:`\varphi^{n+1} = -1` (``equation_phase_FEM_v`` with
 :math:`\beta` replaced by :math:`b`). The curvature extension of ``curv_ext`` follows from
 the same residual.
+
+Two couplings of the pressure into the interface are available. ``"paper"`` uses the
+forcing :math:`f = \pi u^n/(4\alpha)` above. ``"consistent"`` (DESIGN.md §2) uses
+:math:`f = \sqrt{1-(\varphi^n)^2}\,u^n/\alpha`, for which the profile
+:math:`\sin(d/\varepsilon)` is an exact travelling wave of the velocity law, and the
+extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile.
 """
 
 import numpy as np
@@ -50,8 +56,12 @@ class AllenCahn:
         Stop when a sweep changes no value by more than ``tol``.
     """
 
-    def __init__(self, epsilon, b, alpha, dt, omega=None, tol=1e-9, maxiter=20000):
+    def __init__(self, epsilon, b, alpha, dt, omega=None, tol=1e-9, maxiter=20000,
+                 coupling="paper"):
         check_time_step(dt, epsilon, b)
+        if coupling not in ("paper", "consistent"):
+            raise ValueError(f"coupling must be 'paper' or 'consistent', got {coupling!r}")
+        self.coupling = coupling
         if omega is not None and not 0.0 < omega < 2.0:
             raise ValueError(f"omega must lie in (0, 2), got {omega}")
         self.epsilon, self.b, self.alpha, self.dt = float(epsilon), float(b), float(alpha), float(dt)
@@ -66,14 +76,17 @@ class AllenCahn:
         rho = coupling / (self.epsilon / self.dt - self.b / self.epsilon + coupling)
         return 2.0 / (1.0 + np.sqrt(1.0 - rho**2))
 
-    def forcing(self, u):
-        """The pressure term :math:`\\pi u/(4\\alpha)` of the paper."""
-        return np.pi / (4.0 * self.alpha) * u
+    def forcing(self, u, phi_old):
+        """The pressure term: :math:`\\pi u/(4\\alpha)` (paper) or
+        :math:`\\sqrt{1-(\\varphi^n)^2}\\,u/\\alpha` (consistent)."""
+        if self.coupling == "paper":
+            return np.pi / (4.0 * self.alpha) * u
+        return np.sqrt(np.clip(1.0 - phi_old * phi_old, 0.0, None)) * u / self.alpha
 
     def step(self, grid, phi_old, u):
         """Solve for :math:`\\varphi^{n+1}` given :math:`\\varphi^n` and :math:`u^n`."""
         phi_old = np.ascontiguousarray(phi_old, dtype=np.float64)
-        forcing = np.ascontiguousarray(self.forcing(u), dtype=np.float64)
+        forcing = np.ascontiguousarray(self.forcing(u, phi_old), dtype=np.float64)
         phi = phi_old.copy()
         st = grid.stencil
         sweeps, change = projected_sor(st.indptr, st.indices, st.weight, st.diag, grid.area,
@@ -90,11 +103,21 @@ class AllenCahn:
 
         .. math::
             \tilde\kappa^{n+1} = \frac{1}{b}\left(\frac{\varepsilon}{\Delta t}
-            (\varphi^{n+1} - \varphi^n) - \frac{\pi u^n}{4\alpha}\right)
-            \quad\text{where } |\varphi^{n+1}| < 1.
+            (\varphi^{n+1} - \varphi^n) - f\right)
+            \quad\text{where } |\varphi^{n+1}| < 1,
+
+        with :math:`f` the forcing of the step, so that :math:`b\tilde\kappa` is exactly
+        the step's :math:`b(\varepsilon\Delta_h\varphi + \varphi/\varepsilon)`.
         """
         band = np.abs(phi) < 1.0
         out = kappa.copy()
         out[band] = (self.epsilon / self.dt * (phi[band] - phi_old[band])
-                     - self.forcing(u[band])) / self.b
+                     - self.forcing(u[band], phi_old[band])) / self.b
         return out
+
+    def initial_curvature(self, kappa, phi):
+        """:math:`\\tilde\\kappa^0` from the curvature at the closest point of
+        :math:`\\Gamma(0)`: as it is (paper) or times :math:`\\sqrt{1-\\varphi_0^2}`."""
+        if self.coupling == "paper":
+            return kappa
+        return kappa * np.sqrt(np.clip(1.0 - phi * phi, 0.0, None))

@@ -93,6 +93,11 @@ def summary(path):
                     v = hist[key][()]
                     lines.append(f"  {key:<10} first {v[0]:.6g}  last {v[-1]:.6g}  "
                                  f"min {v.min():.6g}  max {v.max():.6g}")
+            if "mass_residual" in hist and np.isfinite(hist["mass_residual"][()]).any():
+                r = np.abs(hist["mass_residual"][()])
+                r = r[np.isfinite(r)]
+                lines.append(f"  mass_residual |d area/dt - (Q perimeter - area + gamma "
+                             f"int kappa)|: mean {r.mean():.3g}  max {r.max():.3g}")
         snaps = sorted(f["snapshots"].items())
         times = ", ".join(f"{g.attrs['t']:g}" for _, g in snaps)
         lines.append(f"snapshots: {len(snaps)} at t = {times}")

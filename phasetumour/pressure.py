@@ -57,10 +57,14 @@ class PressureSolver:
         Relative residual at which CG stops.
     maxiter : int
         CG iterations after which the solve counts as failed.
+    consistent : bool
+        Weight the curvature with the consistent :math:`2\\sqrt{1-\\varphi^2}/(\\pi\\varepsilon)`
+        instead of :math:`\\delta(\\varphi)` (DESIGN.md section 2).
     """
 
-    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, maxiter=1000):
+    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, maxiter=1000, consistent=False):
         self.Q, self.alpha, self.beta, self.epsilon = float(Q), float(alpha), float(beta), float(epsilon)
+        self.consistent = bool(consistent)
         self.tol, self.maxiter = tol, maxiter
         self.grid = None
         self.rebuilds = 0
@@ -82,8 +86,8 @@ class PressureSolver:
         """Fill the matrix and right-hand side in place for the current fields."""
         st, g = self.grid.stencil, self.grid
         assemble_pressure(st.indptr, st.indices, st.weight, st.diag, g.area, phi, kappa,
-                          self.Q, self.alpha, self.beta, self.epsilon, self.matrix.data,
-                          self.rhs)
+                          self.Q, self.alpha, self.beta, self.epsilon, self.consistent,
+                          self.matrix.data, self.rhs)
         return self.matrix, self.rhs
 
     def _stale(self):

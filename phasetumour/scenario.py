@@ -11,7 +11,7 @@ phase-field discretisation and the output schedule::
     [initial]      shape = "circle" | "ellipse" | "circles" | "polar" | "perturbed-ellipse"
                    and that shape's parameters
     [phase_field]  epsilon, dt, box, h_fine, h_interior, h_coarse,
-                   buffer, pressure_tol, ac_tol (optional)
+                   buffer, pressure_tol, ac_tol, coupling (optional)
     [output]       t_end, snapshot_every
 
 Validation is table-driven: ``_TOP`` and ``_TABLES`` give each key its converter
@@ -45,6 +45,7 @@ __all__ = [
 ]
 
 SOLVERS = ("phase-field", "parametric")
+COUPLINGS = ("consistent", "paper")
 
 
 class ScenarioError(ValueError):
@@ -76,6 +77,9 @@ class PhaseFieldConfig:
         Width of the band of fine cells added around ``|phi| < 1``.
     pressure_tol, ac_tol : float
         Relative tolerance of the pressure solve and tolerance of the Allen-Cahn solve.
+    coupling : str
+        How pressure and curvature enter the diffuse interface: ``"paper"`` (the paper's
+        scheme) or ``"consistent"`` (DESIGN.md section 2, the default).
     """
 
     epsilon: float
@@ -87,6 +91,7 @@ class PhaseFieldConfig:
     buffer: float
     pressure_tol: float
     ac_tol: float
+    coupling: str = "consistent"
 
 
 @dataclass(frozen=True)
@@ -337,6 +342,7 @@ _TABLES: dict[str, dict | Callable[[dict], dict]] = {
         "buffer": _Field(_POSITIVE, lambda pf: 4.0 * pf["h_fine"]),
         "pressure_tol": _Field(_checked(_number, lambda x: 0 < x < 1, "be in (0, 1)"), 1e-8),
         "ac_tol": _Field(_POSITIVE, 1e-9),
+        "coupling": _Field(_one_of(COUPLINGS), "consistent"),
     },
     "output": {
         "t_end": _Field(_POSITIVE),

@@ -15,8 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .allen_cahn import AllenCahn
+from .contour import total_curvature
 from .grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
 from .grid.transfer import Transfer
+from .model import mass_balance_rhs
 from .phasefield import initial_phi, measures
 from .pressure import PressureSolver
 
@@ -60,9 +62,10 @@ class PhaseFieldStepper:
         # Regrid before the band is closer than this to a coarser cell.
         self.guard = 0.5 * self.buffer
         self.allen_cahn = AllenCahn(config.epsilon, model.b, model.alpha, config.dt,
-                                    tol=config.ac_tol)
+                                    tol=config.ac_tol, coupling=config.coupling)
         self.pressure = PressureSolver(model.Q, model.alpha, model.beta, config.epsilon,
-                                       tol=config.pressure_tol)
+                                       tol=config.pressure_tol,
+                                       consistent=config.coupling == "consistent")
         self.timings = dict.fromkeys(("pressure_setup", "pressure_solve", "allen_cahn",
                                       "regrid"), 0.0)
         self.regrids = 0
@@ -75,7 +78,8 @@ class PhaseFieldStepper:
         grid = grid_for_shape(self.levels, self.shape.signed_distance, half_width)
         phi = initial_phi(self.shape.signed_distance(grid.x, grid.y), self.epsilon)
         if self.model.beta > 0:
-            kappa = self.shape.closest_curvature(grid.x, grid.y)
+            kappa = self.allen_cahn.initial_curvature(
+                self.shape.closest_curvature(grid.x, grid.y), phi)
         else:
             kappa = np.zeros(grid.n_cells)
         self.timings["regrid"] += time.perf_counter() - start
@@ -134,9 +138,13 @@ class PhaseFieldStepper:
             raise SimulationError(f"the tissue vanished at t = {state.t:g}")
 
     def diagnostics(self, state):
-        """History row: t, area, perimeter, radius and solver counters."""
+        """History row: t, area, perimeter, radius, the total curvature of the zero
+        contour, the right-hand side of the mass balance and solver counters."""
         area, perimeter, radius = measures(state.phi, state.grid.area, self.epsilon)
+        curvature = total_curvature(state.grid, state.phi)
+        rhs = mass_balance_rhs(area, perimeter, self.model, curvature)
         return {"t": state.t, "area": area, "perimeter": perimeter, "radius": radius,
+                "curvature_integral": curvature, "mass_rhs": rhs,
                 "cells": float(state.grid.n_cells),
                 "pressure_iterations": float(self.last["pressure_iterations"]),
                 "ac_sweeps": float(self.last["ac_sweeps"])}

@@ -6,20 +6,50 @@ import numpy as np
 from tqdm import tqdm
 
 
-class HistoryTracker:
-    """Append the stepper's diagnostics to the run file every step."""
+class _History:
+    r"""Rows of the stepper's diagnostics, one per step, with the mass-balance residual
 
-    def __init__(self, writer, stepper):
-        self.writer, self.stepper = writer, stepper
+    .. math::
+        r^{n+1} = \frac{|\Omega|^{n+1} - |\Omega|^n}{\Delta t}
+        - \tfrac12\left(F^n + F^{n+1}\right), \qquad
+        F = Q|\Gamma| - |\Omega| + \gamma\oint\kappa\,ds,
+
+    (``eq_mass_conserv_other_prop``; NaN on the first row). Subclasses decide where rows go.
+    """
+
+    def __init__(self, stepper):
+        self.stepper = stepper
+        self._previous = None
+
+    def _row(self, state):
+        row = self.stepper.diagnostics(state)
+        residual = float("nan")
+        if self._previous is not None and row["t"] > self._previous["t"]:
+            rate = (row["area"] - self._previous["area"]) / (row["t"] - self._previous["t"])
+            residual = rate - 0.5 * (row["mass_rhs"] + self._previous["mass_rhs"])
+        row["mass_residual"] = residual
+        self._previous = row
+        return row
 
     def start(self, state, n_steps):
-        self.writer.append_history(self.stepper.diagnostics(state))
+        self._emit(self._row(state))
 
     def step(self, state):
-        self.writer.append_history(self.stepper.diagnostics(state))
+        self._emit(self._row(state))
 
     def finish(self, state, reason):
         pass
+
+
+class HistoryTracker(_History):
+    """Append the history row to the run file every step."""
+
+    def __init__(self, writer, stepper):
+        super().__init__(stepper)
+        self.writer = writer
+
+    def _emit(self, row):
+        self.writer.append_history(row)
 
 
 class SnapshotTracker:
@@ -77,18 +107,15 @@ class ProgressTracker:
             self.bar.close()
 
 
-class MemoryTracker:
-    """Keep the history rows in memory (for tests and benchmarks)."""
+class MemoryTracker(_History):
+    """Keep the history rows in memory (for tests and studies)."""
 
     def __init__(self, stepper):
-        self.stepper = stepper
+        super().__init__(stepper)
         self.rows = []
 
-    def start(self, state, n_steps):
-        self.rows.append(self.stepper.diagnostics(state))
-
-    def step(self, state):
-        self.rows.append(self.stepper.diagnostics(state))
+    def _emit(self, row):
+        self.rows.append(row)
 
     def finish(self, state, reason):
         self.reason = reason

@@ -23,12 +23,13 @@ def setting():
     return grid, phi, kappa
 
 
-def test_pressure_assembly_matches_reference(setting):
+@pytest.mark.parametrize("consistent", [False, True])
+def test_pressure_assembly_matches_reference(setting, consistent):
     grid, phi, kappa = setting
-    solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS)
+    solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, consistent=consistent)
     solver.set_grid(grid)
     A, b = solver.assemble(phi, kappa)
-    A_ref, b_ref = pressure_system(grid, phi, kappa, 1.2, 0.7, 0.3, EPS)
+    A_ref, b_ref = pressure_system(grid, phi, kappa, 1.2, 0.7, 0.3, EPS, consistent)
     assert abs(A - A_ref).max() < 1e-14
     assert np.abs(b - b_ref).max() < 1e-15
     assert abs(A - A.T).max() == 0.0
@@ -49,22 +50,24 @@ def test_pressure_solve_reaches_its_tolerance(setting):
     assert not again.rebuilt and again.iterations <= 1
 
 
-def test_projected_sor_matches_projected_jacobi(setting):
+@pytest.mark.parametrize("coupling", ["paper", "consistent"])
+def test_projected_sor_matches_projected_jacobi(setting, coupling):
     grid, phi, _ = setting
     u = 2.0 * np.sin(3 * grid.x) - 1.0  # forces both contact sets to appear
-    solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=5e-3, tol=1e-13)
+    solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=5e-3, tol=1e-13, coupling=coupling)
     new = solver.step(grid, phi, u)
-    ref = projected_jacobi(grid, phi, solver.forcing(u), EPS, 0.5, 5e-3, tol=1e-13)
+    ref = projected_jacobi(grid, phi, solver.forcing(u, phi), EPS, 0.5, 5e-3, tol=1e-13)
     assert np.abs(new - ref).max() < 1e-10
 
 
-def test_allen_cahn_solution_satisfies_complementarity(setting):
+@pytest.mark.parametrize("coupling", ["paper", "consistent"])
+def test_allen_cahn_solution_satisfies_complementarity(setting, coupling):
     grid, phi, _ = setting
     u = 2.0 * np.sin(3 * grid.x) - 1.0
     dt = 5e-3
-    solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=dt, tol=1e-12)
+    solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=dt, tol=1e-12, coupling=coupling)
     new = solver.step(grid, phi, u)
-    r = allen_cahn_residual(grid, new, phi, solver.forcing(u), EPS, 0.5, dt)
+    r = allen_cahn_residual(grid, new, phi, solver.forcing(u, phi), EPS, 0.5, dt)
     free, top, bottom = np.abs(new) < 1, new == 1.0, new == -1.0
     assert free.sum() > 50 and top.sum() > 50 and bottom.sum() > 50
     # The residual's scale: a change tol in phi moves r by about (eps/dt + 4 b eps/h^2) tol.
