@@ -1,4 +1,4 @@
-"""Command line: ``python -m phasetumour run | list | show | bench``.
+"""Command line: ``python -m phasetumour run | list | show | converge | bench``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
 exits with status 2; a run that a solver had to stop exits with status 1 after writing
@@ -9,6 +9,8 @@ import argparse
 import os
 import sys
 from pathlib import Path
+
+import numpy as np
 
 EXIT_USER_ERROR = 2
 
@@ -83,12 +85,56 @@ def cmd_list(args):
 
 
 def cmd_show(args):
-    from .io import summary
+    from .io import read_history, read_scenario_text, summary
 
     try:
         print(summary(args.file))
+        text, history = read_scenario_text(args.file), read_history(args.file)
     except (OSError, KeyError) as exc:
         raise UserError(f"{args.file}: not a phasetumour run file ({exc})") from None
+    line = _radial_comparison(text, history)
+    if line:
+        print(line)
+    return 0
+
+
+def _radial_comparison(text, history):
+    """For a circle, the final radius against the exact solution of the model."""
+    from .model import Model, radial_radius
+    from .scenario import ScenarioError, loads_scenario
+
+    try:
+        scenario = loads_scenario(text)
+    except ScenarioError:
+        return None
+    if scenario.initial["shape"] != "circle" or not history.get("t", np.empty(0)).size:
+        return None
+    t, radius = history["t"][-1], history["radius"][-1]
+    exact = radial_radius(t, scenario.initial["radius"], Model(**scenario.model))
+    return (f"radius at t = {t:g}: {radius:.6g}, exact circle {exact:.6g}, "
+            f"relative error {(radius - exact) / exact:+.3e}")
+
+
+def cmd_converge(args):
+    from .converge import format_table, study
+    from .plots import convergence_plot
+    from .scenario import ScenarioError, load_scenario
+    from .stepper import SimulationError
+
+    if any(e <= 0 for e in args.epsilon) or len(set(args.epsilon)) != len(args.epsilon):
+        raise UserError("--epsilon: give distinct positive values")
+    if args.h_per_epsilon <= 0:
+        raise UserError(f"--h-per-epsilon: must be > 0, got {args.h_per_epsilon}")
+    couplings = ("paper", "consistent") if args.coupling == "both" else (args.coupling,)
+    try:
+        load_scenario(args.file, t_end=args.t_end)
+        base, table, label = study(args.file, sorted(args.epsilon, reverse=True),
+                                   args.h_per_epsilon, couplings, args.t_end, args.quiet)
+    except (ScenarioError, ValueError, SimulationError) as exc:
+        raise UserError(str(exc)) from None
+    print(format_table(base.name, table, label))
+    path = _output_path(args.out, f"{base.name}-converge").with_suffix(".png")
+    print(f"wrote {convergence_plot(base.name, table, label, path)}")
     return 0
 
 
@@ -121,6 +167,18 @@ def build_parser():
     show = sub.add_parser("show", help="summary of a run file")
     show.add_argument("file", help="HDF5 file written by run")
     show.set_defaults(func=cmd_show)
+
+    conv = sub.add_parser("converge", help="error against epsilon, per coupling")
+    conv.add_argument("file", help="scenario TOML file")
+    conv.add_argument("--epsilon", type=float, nargs="+", required=True,
+                      help="interface widths to run")
+    conv.add_argument("--h-per-epsilon", type=float, default=4.0,
+                      help="epsilon / h_fine (default 4)")
+    conv.add_argument("--coupling", choices=("paper", "consistent", "both"), default="both")
+    conv.add_argument("--t-end", type=float, help="override output.t_end")
+    conv.add_argument("--out", default="out", help="directory of the PNG (default: out/)")
+    conv.add_argument("--quiet", action="store_true", help="no progress bars")
+    conv.set_defaults(func=cmd_converge)
 
     bench = sub.add_parser("bench", help="quadtree against uniform grid on a radial case")
     bench.add_argument("--json", action="store_true", help="end with one JSON line")

@@ -67,6 +67,12 @@ def read_history(path):
         return {k: f["history"][k][()] for k in f["history"]}
 
 
+def read_scenario_text(path):
+    """The scenario TOML the run was made with."""
+    with h5py.File(path, "r") as f:
+        return str(f.attrs["scenario"])
+
+
 def read_snapshots(path):
     """All snapshots as a list of ``(t, {name: array})``, in order."""
     with h5py.File(path, "r") as f:
