@@ -202,47 +202,6 @@ class ParametricShape(Shape):
                 float(xy[:, 1].min()), float(xy[:, 1].max()))
 
 
-class Circle(ParametricShape):
-    """Disc of radius `radius` about `center`."""
-
-    def __init__(self, radius: float, center=(0.0, 0.0)):
-        if not radius > 0:
-            raise ValueError(f"radius must be positive, got {radius}")
-        self.radius = float(radius)
-        self.center = _center(center)
-
-    def __repr__(self):
-        return f"Circle(radius={self.radius}, center={tuple(self.center)})"
-
-    def curve(self, t):
-        t = np.asarray(t, dtype=float)
-        c, s = np.cos(t), np.sin(t)
-        R = self.radius
-        return (self.center[0] + R * c, self.center[1] + R * s,
-                -R * s, R * c, -R * c, -R * s)
-
-    def signed_distance(self, x, y):
-        x, y = _points(x, y)
-        return self.radius - np.hypot(x - self.center[0], y - self.center[1])
-
-    def closest_curvature(self, x, y):
-        x, _ = _points(x, y)
-        return np.full(x.shape, -1.0 / self.radius)
-
-    def distance_and_curvature(self, x, y):
-        return self.signed_distance(x, y), self.closest_curvature(x, y)
-
-    def area(self):
-        return np.pi * self.radius**2
-
-    def perimeter(self):
-        return _TWO_PI * self.radius
-
-    def bounding_box(self):
-        (cx, cy), R = self.center, self.radius
-        return (cx - R, cx + R, cy - R, cy + R)
-
-
 class Ellipse(ParametricShape):
     r"""Axis-aligned ellipse :math:`((x-c_x)/a)^2 + ((y-c_y)/b)^2 \le 1`.
 
@@ -304,6 +263,34 @@ class Ellipse(ParametricShape):
     def bounding_box(self):
         (cx, cy), (a, b) = self.center, self.semi_axes
         return (cx - a, cx + a, cy - b, cy + b)
+
+
+class Circle(Ellipse):
+    """Disc of radius `radius` about `center`: the ellipse of equal semi-axes, with its
+    distance and curvature in closed form."""
+
+    def __init__(self, radius: float, center=(0.0, 0.0)):
+        if not radius > 0:
+            raise ValueError(f"radius must be positive, got {radius}")
+        super().__init__((radius, radius), center)
+        self.radius = float(radius)
+
+    def __repr__(self):
+        return f"Circle(radius={self.radius}, center={tuple(self.center)})"
+
+    def signed_distance(self, x, y):
+        x, y = _points(x, y)
+        return self.radius - np.hypot(x - self.center[0], y - self.center[1])
+
+    def closest_curvature(self, x, y):
+        x, _ = _points(x, y)
+        return np.full(x.shape, -1.0 / self.radius)
+
+    def distance_and_curvature(self, x, y):
+        return self.signed_distance(x, y), self.closest_curvature(x, y)
+
+    def perimeter(self):
+        return _TWO_PI * self.radius
 
 
 def _ellipse_foot_angle(e0, e1, y0, y1):
