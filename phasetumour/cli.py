@@ -87,6 +87,8 @@ def cmd_list(args):
 def cmd_show(args):
     from .io import read_history, read_scenario_text, summary
 
+    if not Path(args.file).is_file():
+        raise UserError(f"{args.file}: no such file")
     try:
         print(summary(args.file))
         text, history = read_scenario_text(args.file), read_history(args.file)
