@@ -10,9 +10,11 @@ phase-field discretisation and the output schedule::
     [model]        Q, alpha, beta, gamma (= 0 by default)
     [initial]      shape = "circle" | "ellipse" | "circles" | "polar" | "perturbed-ellipse"
                    and that shape's parameters
-    [phase_field]  epsilon, dt, box, h_fine, h_interior, h_coarse,
+    [phase_field]  epsilon, dt, box, h_fine, h_interior, h_coarse  (required only for
+                   solver = "phase-field"),
                    buffer, pressure_tol, ac_tol, coupling (optional)
     [output]       t_end, snapshot_every
+    [parametric]   dt, vertices, h_bulk      (required only for solver = "parametric")
 
 Validation is table-driven: ``_TOP`` and ``_TABLES`` give each key its converter
 (type and range) and default, ``_SHAPES`` the keys of each initial shape, and
@@ -95,6 +97,25 @@ class PhaseFieldConfig:
 
 
 @dataclass(frozen=True)
+class ParametricConfig:
+    """Discretisation of the front-tracking scheme (DESIGN.md section 3).
+
+    Attributes
+    ----------
+    dt : float
+        Time step.
+    vertices : int
+        Number of polygon vertices at t = 0; their spacing is kept near the initial one.
+    h_bulk : float
+        Cell size of the Cartesian grid of the cut-cell pressure solve.
+    """
+
+    dt: float
+    vertices: int
+    h_bulk: float
+
+
+@dataclass(frozen=True)
 class OutputConfig:
     """When the run stops and how often it writes a snapshot."""
 
@@ -114,8 +135,11 @@ class Scenario:
     initial : dict
         ``shape`` and its parameters, ``center`` filled in; coordinates and sizes as
         floats (lists of floats), mode numbers as ints.
-    phase_field : PhaseFieldConfig
+    phase_field : PhaseFieldConfig or None
+        Present when the file has a ``[phase_field]`` table (required for that solver).
     output : OutputConfig
+    parametric : ParametricConfig or None
+        Present when the file has a ``[parametric]`` table (required for that solver).
     text : str
         TOML text of the document after overrides (``dumps`` of it): what to store
         with the results so that the run can be repeated.
@@ -128,10 +152,11 @@ class Scenario:
     solver: str
     model: dict
     initial: dict
-    phase_field: PhaseFieldConfig
+    phase_field: PhaseFieldConfig | None
     output: OutputConfig
     text: str
     path: str | None = None
+    parametric: ParametricConfig | None = None
 
 
 # ------------------------------------------------------------------------ converters
@@ -348,7 +373,14 @@ _TABLES: dict[str, dict | Callable[[dict], dict]] = {
         "t_end": _Field(_POSITIVE),
         "snapshot_every": _Field(_POSITIVE),
     },
+    "parametric": {
+        "dt": _Field(_POSITIVE),
+        "vertices": _Field(_checked(_integer, lambda n: n >= 8, "be >= 8")),
+        "h_bulk": _Field(_POSITIVE),
+    },
 }
+# The table each solver needs; the other solver's table is optional (validated if there).
+_SOLVER_TABLES = {"phase-field": "phase_field", "parametric": "parametric"}
 
 # (section, key, relation, other key of the same section, why)
 _ORDER = [
@@ -388,7 +420,9 @@ def _validate_table(section: str, raw: Any, fields: dict) -> dict:
 
 def _check_order(doc: dict) -> None:
     for section, key, relation, other, why in _ORDER:
-        table = doc[section]
+        table = doc.get(section)
+        if table is None:
+            continue
         if not _RELATIONS[relation](table[key], table[other]):
             raise _error(
                 f"{section}.{key}",
@@ -419,7 +453,9 @@ def _check_dt(doc: dict) -> None:
     # Backward Euler on eps*phi_t = b*eps*Lap(phi) + (b/eps)*phi + ... : the concave
     # part of the double obstacle is implicit, so the step operator is monotone
     # (and the variational inequality uniquely solvable) only for dt < eps^2/b.
-    pf, m = doc["phase_field"], doc["model"]
+    pf, m = doc.get("phase_field"), doc["model"]
+    if pf is None:
+        return
     bound = pf["epsilon"] ** 2 / (m["beta"] + m["gamma"])
     if not pf["dt"] < bound:
         raise ScenarioError(
@@ -441,7 +477,9 @@ def _check_circles(doc: dict) -> None:
 def _check_fits(doc: dict) -> None:
     # The initial profile needs the whole band |d| < pi*eps/2 inside D, clear of the
     # boundary cells (the solver stops when the band touches them).
-    init, pf = doc["initial"], doc["phase_field"]
+    init, pf = doc["initial"], doc.get("phase_field")
+    if pf is None:
+        return
     shape = _SHAPES[init["shape"]]
     reach = max(
         abs(c[axis]) + half[axis] for c, half in shape.pieces(init) for axis in (0, 1)
@@ -463,8 +501,12 @@ def _validate(doc: dict) -> dict:
     """Validate a whole document; return the clean nested dict with defaults filled in."""
     top = {k: v for k, v in doc.items() if k not in _TABLES}
     clean = _validate_table("", top, _TOP)
+    optional = set(_SOLVER_TABLES.values()) - {_SOLVER_TABLES[clean["solver"]]}
     for section, spec in _TABLES.items():
         if section not in doc:
+            if section in optional:
+                clean[section] = None
+                continue
             raise _error(section, "missing table")
         raw = doc[section]
         if not isinstance(raw, dict):
@@ -564,10 +606,13 @@ def loads_scenario(
         solver=clean["solver"],
         model=clean["model"],
         initial=clean["initial"],
-        phase_field=PhaseFieldConfig(**clean["phase_field"]),
+        phase_field=(PhaseFieldConfig(**clean["phase_field"])
+                     if clean["phase_field"] is not None else None),
         output=OutputConfig(**clean["output"]),
         text=dumps(doc),
         path=path,
+        parametric=(ParametricConfig(**clean["parametric"])
+                    if clean["parametric"] is not None else None),
     )
 
 

@@ -145,7 +145,7 @@ ARG_CASES = [
     ("set-dt", ["--set", "phase_field.dt=0.06"],
      ["phase_field.dt", "strictly monotone only when dt < epsilon^2/b"]),
     ("set-shape-outside-box", ["--set", "initial.radius=3.5"], ["initial.radius"]),
-    ("solver-parametric", ["--solver", "parametric"], ["parametric", "not available"]),
+    ("solver-parametric", ["--solver", "parametric"], ["parametric"]),
     ("set-solver-parametric", ["--set", "solver=parametric"], ["parametric"]),
     ("solver-unknown", ["--solver", "spectral"], ["--solver", "spectral"]),
     ("t-end-not-a-number", ["--t-end", "abc"], ["--t-end", "abc"]),
