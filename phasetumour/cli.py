@@ -62,9 +62,11 @@ def cmd_run(args):
         state, reason = execute(job, path, quiet=args.quiet)
     except OSError as exc:
         raise UserError(f"{path}: cannot write ({exc})") from None
-    radius = job.stepper.diagnostics(state)["radius"]
-    print(f"{path}: {reason} at t = {state.t:g} after {state.step} steps, "
-          f"{state.grid.n_cells} cells, radius {radius:.6g}")
+    last = job.stepper.diagnostics(state)
+    size = (f"{int(last['cells'])} cells" if "cells" in last
+            else f"{int(last['vertices'])} vertices")
+    print(f"{path}: {reason} at t = {state.t:g} after {state.step} steps, {size}, "
+          f"radius {last['radius']:.6g}")
     if reason == "interrupted":
         return 130
     if reason.startswith("error"):

@@ -1,4 +1,4 @@
-"""Wire a scenario to a stepper, the time loop, the run file and the progress bar."""
+"""Wire a scenario to its solver's stepper, the time loop, the run file and the progress bar."""
 
 from dataclasses import dataclass
 
@@ -10,7 +10,6 @@ from .stepper import PhaseFieldStepper
 from .timeloop import run
 from .trackers import HistoryTracker, ProgressTracker, SnapshotTracker
 
-SOLVER = "phase-field"
 
 
 @dataclass
@@ -28,20 +27,23 @@ def prepare(scenario):
     Everything that can refuse a scenario happens here, before any file is opened;
     ``ValueError`` (or :class:`~phasetumour.stepper.SimulationError`) names the problem.
     """
-    if scenario.solver != SOLVER:
-        raise ValueError(f"solver = {scenario.solver!r} is not available yet; "
-                         f"use solver = {SOLVER!r}")
     model = Model(**scenario.model)
-    config = scenario.phase_field
-    check_time_step(config.dt, config.epsilon, model.b)
-    stepper = PhaseFieldStepper(model, make_shape(scenario.initial), config)
+    shape = make_shape(scenario.initial)
+    if scenario.solver == "parametric":
+        from parametric.simulation import ParametricStepper
+
+        stepper = ParametricStepper(model, shape, scenario.parametric)
+    else:
+        config = scenario.phase_field
+        check_time_step(config.dt, config.epsilon, model.b)
+        stepper = PhaseFieldStepper(model, shape, config)
     return Job(scenario, stepper, stepper.initial_state())
 
 
 def execute(job, path, quiet=False):
     """Run ``job`` to its end time writing ``path``; returns the final state and why it ended."""
     scenario, stepper = job.scenario, job.stepper
-    writer = RunWriter(path, scenario.text, SOLVER)
+    writer = RunWriter(path, scenario.text, scenario.solver)
     trackers = [HistoryTracker(writer, stepper),
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
                 SnapshotTracker(writer, stepper, scenario.output.snapshot_every)]

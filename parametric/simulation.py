@@ -1,0 +1,120 @@
+r"""One time step of the front-tracking scheme (DESIGN.md §3, ``equation_ParametricFEM_u_f2``,
+``equation_ParametricFEM_v_f2``).
+
+The state after every step is consistent: ``u`` is the pressure of the current polygon
+and curvature data. A step is
+
+1. :math:`X^{n+1}` from the mass-lumped Dziuk step driven by :math:`u^n` and the weighted
+   vertex normals :math:`\omega^n`;
+2. the curvature of the next Robin data from the step's own normal velocity
+   (only when :math:`\beta > 0`),
+   :math:`\beta\kappa_j = \tfrac{\beta}{b}\left(\tfrac{X_j^{n+1}-X_j^n}{\Delta t}\cdot\omega_j - u_j/\alpha\right)`;
+3. vertex spacing restored (insert / remove vertices, values carried along);
+4. :math:`u^{n+1}` from the cut-cell solve of :math:`\Delta u = 1` with
+   :math:`\partial_\nu u + u/\alpha = Q - \beta\kappa` on the polygon.
+
+The stepper has the interface of :class:`phasetumour.stepper.PhaseFieldStepper`
+(``dt``, ``initial_state``, ``step``, ``diagnostics``, ``snapshot``), so the time loop,
+trackers and run files are shared.
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from phasetumour.model import mass_balance_rhs
+from phasetumour.stepper import SimulationError
+
+from . import bulk, curve, front, spacing
+
+
+@dataclass
+class FrontState:
+    """Polygon, curvature data and pressure at time ``t`` after ``step`` steps."""
+
+    t: float
+    step: int
+    X: np.ndarray
+    kappa: np.ndarray
+    u: np.ndarray
+    solution: object = field(repr=False)
+
+
+class ParametricStepper:
+    """Advance the front-tracking scheme by fixed steps ``dt``.
+
+    Parameters
+    ----------
+    model : phasetumour.model.Model
+    shape : phasetumour.shapes.Shape
+        Initial curve; it must be one closed curve (``shape.polygon`` refuses others).
+    config : phasetumour.scenario.ParametricConfig
+        dt, initial vertex count, cut-cell grid size.
+    """
+
+    def __init__(self, model, shape, config):
+        self.model, self.shape, self.config = model, shape, config
+        self.dt = config.dt
+        self.timings = dict.fromkeys(("bulk", "front", "spacing"), 0.0)
+        self.last = {"pressure_iterations": 0}
+
+    def _robin_data(self, kappa):
+        return self.model.Q - self.model.beta * kappa
+
+    def _solve(self, X, kappa):
+        start = time.perf_counter()
+        solution = bulk.solve(X, self.model.alpha, self._robin_data(kappa), f=1.0,
+                              h=self.config.h_bulk)
+        self.timings["bulk"] += time.perf_counter() - start
+        self.last["pressure_iterations"] = getattr(solution, "iterations", 0)
+        return solution
+
+    def initial_state(self):
+        """The sampled initial polygon, its exact curvature and its pressure."""
+        X = self.shape.polygon(self.config.vertices)
+        self.target = curve.perimeter(X) / self.config.vertices
+        kappa = np.asarray(self.shape.closest_curvature(X[:, 0], X[:, 1]), dtype=float)
+        solution = self._solve(X, kappa)
+        return FrontState(0.0, 0, X, kappa, solution.vertex_u, solution)
+
+    def step(self, state):
+        """Advance ``state`` by one step in place (all fields or none)."""
+        start = time.perf_counter()
+        m = self.model
+        X_new = front.front_step(state.X, state.u, m.alpha, m.b, self.dt)
+        kappa = state.kappa
+        if m.beta > 0:
+            kappa = front.step_curvature(state.X, X_new, state.u, m.alpha, m.b, self.dt,
+                                         m.beta, m.gamma)
+        self.timings["front"] += time.perf_counter() - start
+        start = time.perf_counter()
+        X_new, (kappa,) = spacing.respace(X_new, self.target, values=(kappa,))
+        self.timings["spacing"] += time.perf_counter() - start
+        t = (state.step + 1) * self.dt
+        if curve.self_intersects(X_new):
+            raise SimulationError(
+                f"the front would cross itself at t = {t:g}; a polygon cannot follow a "
+                "change of topology: use solver = \"phase-field\"")
+        solution = self._solve(X_new, kappa)
+        state.t, state.step, state.X, state.kappa = t, state.step + 1, X_new, kappa
+        state.u, state.solution = solution.vertex_u, solution
+
+    def diagnostics(self, state):
+        """History row: t, area, perimeter, radius from the polygon, mass balance."""
+        area, perimeter = curve.area(state.X), curve.perimeter(state.X)
+        # A simple closed counter-clockwise polygon turns once: the integral of kappa
+        # (kappa = -1/R on a circle) is -2 pi.
+        curvature = -2.0 * np.pi
+        return {"t": state.t, "area": area, "perimeter": perimeter,
+                "radius": float(np.sqrt(area / np.pi)), "curvature_integral": curvature,
+                "mass_rhs": mass_balance_rhs(area, perimeter, self.model, curvature),
+                "vertices": float(len(state.X)),
+                "pressure_iterations": float(self.last["pressure_iterations"])}
+
+    def snapshot(self, state):
+        """Vertices ``X`` (N, 2), ``u_vertices``, ``kappa`` and the bulk cells."""
+        s = state.solution
+        return {"X": state.X, "u_vertices": state.u, "kappa": state.kappa,
+                "x": s.x, "y": s.y, "h": np.full(len(s.x), s.h), "u": s.u,
+                "fraction": s.fraction}
