@@ -203,6 +203,10 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("phasetumour: interrupted before the run started", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # The reader went away (``| head``): not an error, and nothing more to say.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

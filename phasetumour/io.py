@@ -6,6 +6,7 @@ each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
 """
 
 import time
+import tomllib
 
 import h5py
 import numpy as np
@@ -85,9 +86,10 @@ def summary(path):
     lines = []
     with h5py.File(path, "r") as f:
         attrs = dict(f.attrs)
-        first = attrs.get("scenario", "").splitlines()
-        name = next((ln.split("=", 1)[1].strip().strip('"') for ln in first
-                     if ln.startswith("name")), "?")
+        try:
+            name = tomllib.loads(str(attrs.get("scenario", ""))).get("name", "?")
+        except tomllib.TOMLDecodeError:
+            name = "?"
         lines.append(f"{path}: scenario {name!r}, solver {attrs.get('solver')}, "
                      f"phasetumour {attrs.get('version')}, ended: {attrs.get('ended', 'unknown')}")
         hist = f["history"]
