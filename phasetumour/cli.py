@@ -92,10 +92,11 @@ def cmd_show(args):
     if not Path(args.file).is_file():
         raise UserError(f"{args.file}: no such file")
     try:
-        print(summary(args.file))
+        report = summary(args.file)
         text, history = read_scenario_text(args.file), read_history(args.file)
     except (OSError, KeyError) as exc:
         raise UserError(f"{args.file}: not a phasetumour run file ({exc})") from None
+    print(report)
     line = _radial_comparison(text, history)
     if line:
         print(line)
