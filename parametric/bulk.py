@@ -1,0 +1,319 @@
+r"""Cut-cell finite-volume solve of a Poisson problem with Robin data on a polygon.
+
+The problem (DESIGN.md §3, with :math:`g = Q - \beta\kappa` in the tissue model) is
+
+.. math::
+    \Delta u = f \quad \text{in } \Omega, \qquad
+    \frac{\partial u}{\partial \nu} + \frac{u}{\alpha} = g \quad \text{on } \Gamma = \partial\Omega,
+
+with :math:`\Omega` a counter-clockwise polygon, :math:`\nu` its outward normal and
+:math:`g` given at the vertices and linear along the edges.
+
+Scheme. On the cut cells of :mod:`parametric.cutcell` the balance of cell :math:`C` with
+centre :math:`x_C`, area fraction :math:`\theta_C` and face apertures :math:`a_F` is
+
+.. math::
+    \sum_{F = C|N} a_F\,(u_N - u_C)
+    + \sum_{p \subset \Gamma \cap C} |p|\,\frac{\alpha g_p - u_C}{\alpha + d_p}
+    = f(\bar x_C)\,\theta_C h^2,
+    \qquad d_p = \nu_p \cdot (x_p - x_C),
+
+where the face flux is the two-point difference :math:`a_F h\,(u_N - u_C)/h`, and the
+Robin flux of a boundary piece :math:`p` (midpoint :math:`x_p`) uses the boundary value
+extrapolated along the normal, :math:`u_\Gamma \approx u_C + d_p\,\partial_\nu u`, which with
+the Robin condition gives :math:`u_\Gamma = (u_C + d_p g_p)/(1 + d_p/\alpha)`. The source is
+integrated with its value at the centroid :math:`\bar x_C` of :math:`\Omega \cap C` (exact
+for linear :math:`f`). Negated, the balances are :math:`A u = b` with :math:`A` a symmetric
+M-matrix, positive definite through the Robin diagonal; it is solved by CG preconditioned
+with a Ruge-Stuben hierarchy (pyamg) on the symmetric Jacobi scaling
+:math:`D^{-1/2} A D^{-1/2}`, as in :mod:`phasetumour.pressure`.
+
+Tiny cut cells are kept as unknowns: the Jacobi scaling makes their rows as well
+conditioned as any other (CG needs 9-18 iterations from 500 to 130k cells, fractions
+down to 1e-10 included), and the M-matrix structure makes each tiny cell's balance a
+consistent weighted average of its neighbours and its boundary data. Merging each cell
+of fraction below 0.25 into the neighbour across its widest face was measured and
+rejected: the merged cell's fluxes to its other neighbours are no longer two-point
+consistent, and the max-norm error fell to first order (fitted slopes 0.4-0.8 on the star
+of ``tests/test_bulk.py``, against about 1.9 without merging). Cells below ``small``
+(default 0.25) report at their centre the value of the same second-order reconstruction
+that gives the vertex values, rather than their own unknown, whose error has a larger
+constant (measured: the largest cell error drops by a factor 2-3); the unknowns stay
+available as ``u_fv``.
+
+Vertex values. At each vertex :math:`X_j` a quadratic in :math:`(x - X_j)/h` is fitted by
+weighted least squares (weights :math:`e^{-r^2/(2h^2)}` within :math:`2.5h`, cells of
+fraction below ``small`` weighted 100 times less) to the cell values, with one more
+strongly weighted row imposing :math:`\partial_\omega u + u/\alpha = g_j` at :math:`X_j`
+(:math:`\omega_j`: :func:`parametric.curve.vertex_normals`, normalised); the fitted constant
+is :math:`u_j`.
+
+Accuracy, measured on the manufactured solution of ``tests/test_bulk.py`` (non-convex
+three-lobed star, :math:`h` = 0.04 to 0.005): max-norm errors 5.8e-4 to 1.0e-5 at the
+vertices and 6.7e-4 to 1.2e-5 over all cells, fitted slopes 1.94 and 1.94. Over 8 random
+placements of the same star the fitted slopes were 1.70-2.04 (mean 1.93) and 1.65-1.99
+(mean 1.91): per halving the max norm scatters between about 1.5 and 2.2, as the worst
+cut configuration shows up or not, while the RMS error converges at order 2.1. On a
+disc with the radial solution the error is about 1e-4 at :math:`h = 0.05`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pyamg
+import scipy.sparse as sp
+from scipy.sparse.linalg import cg
+
+from .curve import vertex_normals
+from .cutcell import CutCells, cut_cells
+
+__all__ = ["BulkSolution", "assemble", "solve", "reconstruct", "default_h"]
+
+
+@dataclass
+class BulkSolution:
+    r"""Result of :func:`solve`.
+
+    Attributes
+    ----------
+    vertex_u : ndarray, shape (N,)
+        Reconstructed :math:`u(X_j)` at the polygon vertices.
+    x, y : ndarray
+        Centres of the kept cells (fraction > 0).
+    u : ndarray
+        Cell values at those centres: the finite-volume unknown, or for cells with
+        fraction below ``small`` the reconstruction at the centre.
+    u_fv : ndarray
+        The finite-volume unknowns themselves.
+    fraction : ndarray
+        Area fractions of the kept cells.
+    h : float
+        Cell size.
+    iterations : int
+        CG iterations.
+    boundary_u : ndarray
+        :math:`u_\Gamma = (u_C + d g)/(1 + d/\alpha)` at the midpoint of each boundary
+        piece (``geometry.piece_midpoint``).
+    geometry : CutCells
+        The cut-cell geometry the solve used.
+    geometry_seconds, solve_seconds : float
+        Wall time of the geometry, and of assembly + AMG setup + CG + reconstruction.
+    """
+
+    vertex_u: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    u: np.ndarray
+    u_fv: np.ndarray
+    fraction: np.ndarray
+    h: float
+    iterations: int
+    boundary_u: np.ndarray
+    geometry: CutCells
+    geometry_seconds: float
+    solve_seconds: float
+
+
+def default_h(vertices):
+    r"""Default cell size :math:`h = \sqrt{|\Omega|}/50` (0.053 on a disc of radius 1.5)."""
+    v = np.asarray(vertices, dtype=float)
+    area = 0.5 * np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+    return float(np.sqrt(abs(area)) / 50.0)
+
+
+def _piece_offsets(geom, alpha):
+    r"""Signed normal offsets :math:`d_p`, limited to :math:`d_p \ge -\alpha/2`.
+
+    The limit keeps :math:`\alpha + d_p \ge \alpha/2 > 0`; it only acts when a cell centre
+    lies more than :math:`\alpha/2` outside the boundary, i.e. when :math:`h > 0.7\alpha`.
+    """
+    c = geom.piece_cell
+    d = np.einsum("ij,ij->i", geom.piece_midpoint - np.column_stack([geom.x[c], geom.y[c]]),
+                  geom.piece_normal)
+    return np.maximum(d, -0.5 * alpha)
+
+
+def assemble(geometry, alpha, g, f=1.0):
+    r"""Matrix and right-hand side of the cut-cell scheme, :math:`A u = b`.
+
+    .. math::
+        A_{CC} = \sum_{F \ni C} a_F + \sum_{p \subset C} \frac{|p|}{\alpha + d_p}, \quad
+        A_{CN} = -a_{C|N}, \quad
+        b_C = \sum_{p \subset C} \frac{|p|\,\alpha g_p}{\alpha + d_p} - f(\bar x_C)\,\theta_C h^2.
+
+    Parameters
+    ----------
+    geometry : CutCells
+        From :func:`parametric.cutcell.cut_cells`.
+    alpha : float
+        Robin coefficient, :math:`\alpha > 0`.
+    g : array_like, shape (N,)
+        Robin data at the vertices, linear along the edges.
+    f : float or callable
+        Source; a callable is called as ``f(x, y)`` on arrays of cell centroids.
+
+    Returns
+    -------
+    A : scipy.sparse.csr_matrix
+        Symmetric positive definite, ``n_cells`` square.
+    b : ndarray
+    """
+    alpha = float(alpha)
+    if not alpha > 0:
+        raise ValueError(f"alpha must be positive, got {alpha}")
+    geom, n = geometry, geometry.n_cells
+    a, nb, ap = geom.faces()
+    w = geom.piece_length / (alpha + _piece_offsets(geom, alpha))
+    diag = np.bincount(a, ap, n) + np.bincount(nb, ap, n) + np.bincount(geom.piece_cell, w, n)
+    rows = np.concatenate([a, nb, np.arange(n)])
+    cols = np.concatenate([nb, a, np.arange(n)])
+    A = sp.csr_matrix((np.concatenate([-ap, -ap, diag]), (rows, cols)), shape=(n, n))
+    if callable(f):
+        fc = np.broadcast_to(np.asarray(f(geom.centroid[:, 0], geom.centroid[:, 1]), float), (n,))
+    else:
+        fc = float(f)
+    gp = geom.vertex_data_at_pieces(g)
+    b = np.bincount(geom.piece_cell, w * alpha * gp, n) - fc * geom.fraction * geom.h**2
+    return A, b
+
+
+def _solve_spd(A, b, tol, maxiter):
+    """CG on the Jacobi-scaled system with a Ruge-Stuben V-cycle preconditioner."""
+    s = 1.0 / np.sqrt(A.diagonal())
+    S = sp.diags(s)
+    As = (S @ A @ S).tocsr()
+    ml = pyamg.ruge_stuben_solver(As, max_coarse=50,
+                                  presmoother=("gauss_seidel", {"sweep": "forward"}),
+                                  postsmoother=("gauss_seidel", {"sweep": "backward"}))
+    count = [0]
+
+    def tick(_):
+        count[0] += 1
+
+    y, status = cg(As, b * s, rtol=tol, atol=0.0, maxiter=maxiter,
+                   M=ml.aspreconditioner(cycle="V"), callback=tick)
+    if status > 0:
+        raise RuntimeError(f"bulk CG did not reach rtol={tol} in {maxiter} iterations")
+    return y * s, count[0]
+
+
+def reconstruct(geometry, u, points, alpha, robin_points, robin_normals, robin_g,
+                small=0.25, radius=2.5, robin_weight=10.0):
+    r"""Second-order values at ``points`` from cell values, with one Robin row each.
+
+    For every point :math:`P` a quadratic
+    :math:`q(\xi, \eta) = c_0 + c_1\xi + c_2\eta + c_3\xi^2 + c_4\xi\eta + c_5\eta^2`,
+    :math:`(\xi, \eta) = (x - P)/h`, is fitted in weighted least squares to the values of
+    the kept cells within ``radius`` cells (weight :math:`e^{-r^2/(2h^2)}`, divided by 100
+    for cells of fraction below ``small``), plus the row
+    :math:`h\,(\partial_n q + q/\alpha) = h\,g_R` at the Robin point :math:`R` with normal
+    :math:`n`, weighted ``robin_weight``. Returns :math:`c_0 = q(P)`.
+
+    Parameters
+    ----------
+    geometry : CutCells
+    u : ndarray
+        Cell values (finite-volume unknowns).
+    points, robin_points, robin_normals : ndarray, shape (M, 2)
+    alpha : float
+    robin_g : ndarray, shape (M,)
+
+    Returns
+    -------
+    ndarray, shape (M,)
+    """
+    geom, h = geometry, geometry.h
+    points = np.asarray(points, dtype=float)
+    ic = np.floor((points - geom.origin) / h).astype(np.int64)
+    k = int(np.ceil(radius))
+    di, dj = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1), indexing="ij")
+    ii, jj = ic[:, :1] + di.ravel(), ic[:, 1:] + dj.ravel()
+    inside = (ii >= 0) & (ii < geom.shape[0]) & (jj >= 0) & (jj < geom.shape[1])
+    cell = np.where(inside, geom.index[np.where(inside, ii, 0), np.where(inside, jj, 0)], -1)
+    valid = cell >= 0
+    cell = np.where(valid, cell, 0)
+    xi = (geom.x[cell] - points[:, :1]) / h
+    eta = (geom.y[cell] - points[:, 1:]) / h
+    r2 = xi**2 + eta**2
+    w = np.where(valid & (r2 <= radius**2), np.exp(-0.5 * r2), 0.0)
+    w *= np.where(geom.fraction[cell] >= small, 1.0, 1e-2)
+    M = np.stack([np.ones_like(xi), xi, eta, xi**2, xi * eta, eta**2], axis=-1)
+    # Robin row h (d/dn + 1/alpha) q at R, in the scaled variables.
+    rx, ry = ((np.asarray(robin_points, float) - points) / h).T
+    nx, ny = np.asarray(robin_normals, float).T
+    s = h / alpha
+    rob = np.stack([np.full_like(rx, s), nx + s * rx, ny + s * ry,
+                    2 * rx * nx + s * rx**2, ry * nx + rx * ny + s * rx * ry,
+                    2 * ry * ny + s * ry**2], axis=-1)
+    M = np.concatenate([M, rob[:, None, :]], axis=1)
+    sw = np.sqrt(np.concatenate([w, np.full((points.shape[0], 1), robin_weight)], axis=1))
+    data = np.concatenate([u[cell], h * np.asarray(robin_g, float)[:, None]], axis=1)
+    # Normal equations in the scaled variables (well conditioned there), with a tiny
+    # ridge so that a point with fewer than six usable neighbours still gets a value.
+    Mw = M * sw[..., None]
+    normal = np.swapaxes(Mw, 1, 2) @ Mw
+    ridge = 1e-10 * np.trace(normal, axis1=1, axis2=2)[:, None, None] * np.eye(6)
+    coef = np.linalg.solve(normal + ridge, np.swapaxes(Mw, 1, 2) @ (data * sw)[..., None])
+    return coef[:, 0, 0]
+
+
+def solve(vertices, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=500):
+    r"""Solve :math:`\Delta u = f` in a polygon with :math:`\partial_\nu u + u/\alpha = g`.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (N, 2)
+        Counter-clockwise simple polygon.
+    alpha : float
+        Robin coefficient, :math:`\alpha > 0`.
+    g : float or array_like, shape (N,)
+        Robin data at the vertices (linear along the edges); in the tissue model
+        :math:`g_j = Q - \beta\kappa_j`.
+    f : float or callable, optional
+        Source, default 1. A callable ``f(x, y)`` is evaluated on arrays of cut-cell
+        centroids and integrated as value times cell area (second order).
+    h : float, optional
+        Cell size; default :func:`default_h`.
+    tol : float, optional
+        Relative residual at which CG stops.
+    small : float, optional
+        Fraction below which a cell reports the reconstructed value (see module notes).
+    maxiter : int, optional
+        CG iterations after which the solve fails with ``RuntimeError``.
+
+    Returns
+    -------
+    BulkSolution
+    """
+    v = np.asarray(vertices, dtype=float)
+    g = np.array(np.broadcast_to(np.asarray(g, dtype=float), (v.shape[0],)))
+    h = default_h(v) if h is None else float(h)
+    t0 = time.perf_counter()
+    geom = cut_cells(v, h)
+    t1 = time.perf_counter()
+    A, b = assemble(geom, alpha, g, f)
+    u_fv, iterations = _solve_spd(A, b, tol, maxiter)
+    omega = vertex_normals(v)
+    omega /= np.hypot(omega[:, 0], omega[:, 1])[:, None]
+    vertex_u = reconstruct(geom, u_fv, v, alpha, v, omega, g, small=small)
+
+    u = u_fv.copy()
+    tiny = np.flatnonzero(geom.fraction < small)
+    gp = geom.vertex_data_at_pieces(g)
+    if tiny.size:
+        # Robin row at each tiny cell's longest boundary piece.
+        order = np.lexsort((-geom.piece_length, geom.piece_cell))
+        first = order[np.searchsorted(geom.piece_cell[order], tiny)]
+        centres = np.column_stack([geom.x[tiny], geom.y[tiny]])
+        u[tiny] = reconstruct(geom, u_fv, centres, alpha, geom.piece_midpoint[first],
+                              geom.piece_normal[first], gp[first], small=small)
+    d = _piece_offsets(geom, alpha)
+    boundary_u = (u_fv[geom.piece_cell] + d * gp) / (1.0 + d / alpha)
+    t2 = time.perf_counter()
+    return BulkSolution(vertex_u=vertex_u, x=geom.x, y=geom.y, u=u, u_fv=u_fv,
+                        fraction=geom.fraction, h=h, iterations=iterations,
+                        boundary_u=boundary_u, geometry=geom,
+                        geometry_seconds=t1 - t0, solve_seconds=t2 - t1)
