@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from phasetumour.model import mass_balance_rhs
-from phasetumour.stepper import SimulationError
+from phasetumour.errors import SimulationError
 
 from . import bulk, curve, front, spacing
 

@@ -20,6 +20,7 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 
 import numpy as np
 
+from .errors import SimulationError
 from .kernels import projected_sor
 
 
@@ -94,7 +95,7 @@ class AllenCahn:
                                        self.relaxation(grid.h.min()), self.tol,
                                        self.maxiter, phi)
         if change >= self.tol:
-            raise RuntimeError(f"projected SOR stopped at change {change:.3g} after {sweeps} sweeps")
+            raise SimulationError(f"projected SOR stopped at change {change:.3g} after {sweeps} sweeps")
         self.last_sweeps = sweeps
         return phi
 

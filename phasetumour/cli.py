@@ -43,14 +43,12 @@ def _output_path(directory, name):
 
 def cmd_run(args):
     from .scenario import ScenarioError, load_scenario
+    from .errors import SimulationError
     from .simulation import execute, prepare
-    from .stepper import SimulationError
 
+    overrides = [*(args.set or ()), *([f"solver={args.solver}"] if args.solver else [])]
     try:
-        scenario = load_scenario(args.file, overrides=args.set or (), t_end=args.t_end)
-        if args.solver:
-            scenario = load_scenario(args.file, overrides=[*(args.set or ()),
-                                     f"solver={args.solver}"], t_end=args.t_end)
+        scenario = load_scenario(args.file, overrides=overrides, t_end=args.t_end)
     except ScenarioError as exc:
         raise UserError(str(exc)) from None
     try:
@@ -123,8 +121,8 @@ def _radial_comparison(text, history):
 def cmd_converge(args):
     from .converge import format_table, study
     from .plots import convergence_plot
-    from .scenario import ScenarioError, load_scenario
-    from .stepper import SimulationError
+    from .errors import SimulationError
+    from .scenario import ScenarioError
 
     if any(e <= 0 for e in args.epsilon) or len(set(args.epsilon)) != len(args.epsilon):
         raise UserError("--epsilon: give distinct positive values")
@@ -132,11 +130,13 @@ def cmd_converge(args):
         raise UserError(f"--h-per-epsilon: must be > 0, got {args.h_per_epsilon}")
     couplings = ("paper", "consistent") if args.coupling == "both" else (args.coupling,)
     try:
-        load_scenario(args.file, t_end=args.t_end)
         base, table, label = study(args.file, sorted(args.epsilon, reverse=True),
                                    args.h_per_epsilon, couplings, args.t_end, args.quiet)
-    except (ScenarioError, ValueError, SimulationError) as exc:
+    except (ScenarioError, ValueError) as exc:
         raise UserError(str(exc)) from None
+    except SimulationError as exc:
+        print(f"phasetumour: {exc}", file=sys.stderr)
+        return 1
     print(format_table(base.name, table, label))
     path = _output_path(args.out, f"{base.name}-converge").with_suffix(".png")
     print(f"wrote {convergence_plot(base.name, table, label, path)}")

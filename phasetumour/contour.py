@@ -9,6 +9,7 @@ of that patch.
 import contourpy
 import numpy as np
 
+from .errors import SimulationError
 from .grid.morton import morton_key
 
 
@@ -18,7 +19,7 @@ def _patch(grid, phi):
         return None
     level = grid.max_level
     if np.any(grid.level[band] != level):
-        raise ValueError("the diffuse interface has left the finest cells")
+        raise SimulationError("the diffuse interface has left the finest cells")
     n = 1 << level
     i0, i1 = max(grid.i[band].min() - 2, 0), min(grid.i[band].max() + 3, n)
     j0, j1 = max(grid.j[band].min() - 2, 0), min(grid.j[band].max() + 3, n)

@@ -10,6 +10,7 @@ order is the slope of a least-squares line through :math:`(\log\varepsilon, \log
 
 import numpy as np
 
+from .errors import SimulationError
 from .model import Model, radial_radius
 from .scenario import load_scenario
 from .simulation import prepare
@@ -19,9 +20,9 @@ from .trackers import MemoryTracker, ProgressTracker
 
 def settings(scenario, epsilon, h_per_epsilon):
     """The ``--set`` overrides that rerun ``scenario`` at ``epsilon``."""
-    pf, model = scenario.phase_field, scenario.model
+    pf = scenario.phase_field
     h = epsilon / h_per_epsilon
-    dt = min(pf.dt, 0.5 * epsilon**2 / (model["beta"] + model["gamma"]))
+    dt = min(pf.dt, 0.5 * epsilon**2 / Model(**scenario.model).b)
     return [f"phase_field.epsilon={epsilon!r}", f"phase_field.h_fine={h!r}",
             f"phase_field.h_interior={max(pf.h_interior, h)!r}",
             f"phase_field.h_coarse={max(pf.h_coarse, h)!r}",
@@ -61,7 +62,8 @@ def study(path, epsilons, h_per_epsilon=4.0, couplings=("paper", "consistent"),
             state, reason = run(job.stepper, scenario.output.t_end, [memory, bar],
                                 state=job.state)
             if reason != "done":
-                raise RuntimeError(f"epsilon = {eps:g}, {coupling}: run ended early ({reason})")
+                raise SimulationError(
+                    f"epsilon = {eps:g}, {coupling}: run ended early ({reason})")
             error, label = error_of(scenario, memory)
             pf = scenario.phase_field
             rows.append((eps, job.stepper.levels.h_fine, pf.dt, state.grid.n_cells, error))

@@ -26,19 +26,28 @@ class RunWriter:
         self.history = self.file.create_group("history")
         self.snapshots = self.file.create_group("snapshots")
         self.flush_seconds = flush_seconds
+        self._rows = []
         self._last_flush = time.monotonic()
 
     def append_history(self, row):
-        """Add one row (a mapping of names to floats), creating datasets on first use."""
-        for key, value in row.items():
+        """Add one row (a mapping of names to floats). Rows are buffered and written in
+        blocks at every flush: one HDF5 write per dataset per step cost 4 ms."""
+        self._rows.append(row)
+        if time.monotonic() - self._last_flush > self.flush_seconds:
+            self.flush()
+
+    def _write_rows(self):
+        if not self._rows:
+            return
+        for key in self._rows[0]:
             if key not in self.history:
                 self.history.create_dataset(key, shape=(0,), maxshape=(None,),
                                             dtype="f8", chunks=(1024,))
             ds = self.history[key]
-            ds.resize((ds.shape[0] + 1,))
-            ds[-1] = value
-        if time.monotonic() - self._last_flush > self.flush_seconds:
-            self.flush()
+            start = ds.shape[0]
+            ds.resize((start + len(self._rows),))
+            ds[start:] = [row[key] for row in self._rows]
+        self._rows = []
 
     def write_snapshot(self, t, arrays):
         """Store the arrays of one snapshot at time ``t``; returns its index."""
@@ -52,11 +61,13 @@ class RunWriter:
         return index
 
     def flush(self):
+        self._write_rows()
         self.file.flush()
         self._last_flush = time.monotonic()
 
     def close(self, **attrs):
         """Record final attributes (such as how the run ended) and close."""
+        self._write_rows()
         for key, value in attrs.items():
             self.file.attrs[key] = value
         self.file.close()

@@ -27,6 +27,7 @@ import pyamg
 import scipy.sparse as sp
 from scipy.sparse.linalg import cg
 
+from .errors import SimulationError
 from .kernels import assemble_pressure
 
 
@@ -107,15 +108,18 @@ class PressureSolver:
         d = 1.0 / np.sqrt(A.data[self.grid.stencil.diag])
         self.scaled.data[:] = A.data * d[self._rows] * d[A.indices]
         rebuilt = self._stale()
+        amg_seconds = 0.0
         if rebuilt:
+            amg_start = time.perf_counter()
             self._setup()
+            amg_seconds = time.perf_counter() - amg_start
         setup = time.perf_counter() - start
         y0 = None if u0 is None else u0 / d
         y, iterations = self._cg(self.scaled, b * d, y0)
         solve = time.perf_counter() - start - setup
         if rebuilt:
             self._baseline = iterations
-            self._setup_seconds, self._excess_seconds = setup, 0.0
+            self._setup_seconds, self._excess_seconds = amg_seconds, 0.0
         elif iterations > self._baseline:
             self._excess_seconds += solve * (iterations - self._baseline) / iterations
         u = y * d
@@ -141,5 +145,6 @@ class PressureSolver:
         x, status = cg(A, b, x0=x0, rtol=self.tol, atol=0.0, maxiter=self.maxiter,
                        M=self._preconditioner, callback=tick)
         if status > 0:
-            raise RuntimeError(f"pressure CG did not reach rtol={self.tol} in {status} iterations")
+            raise SimulationError(
+                f"pressure CG did not reach rtol={self.tol} in {status} iterations")
         return x, count[0]

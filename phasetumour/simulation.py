@@ -2,7 +2,6 @@
 
 from dataclasses import dataclass
 
-from .allen_cahn import check_time_step
 from .io import RunWriter
 from .model import Model
 from .shapes import make_shape
@@ -34,9 +33,7 @@ def prepare(scenario):
 
         stepper = ParametricStepper(model, shape, scenario.parametric)
     else:
-        config = scenario.phase_field
-        check_time_step(config.dt, config.epsilon, model.b)
-        stepper = PhaseFieldStepper(model, shape, config)
+        stepper = PhaseFieldStepper(model, shape, scenario.phase_field)
     return Job(scenario, stepper, stepper.initial_state())
 
 

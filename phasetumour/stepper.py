@@ -15,16 +15,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .allen_cahn import AllenCahn
+from .errors import SimulationError
 from .contour import total_curvature
 from .grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
 from .grid.transfer import Transfer
 from .model import mass_balance_rhs
 from .phasefield import initial_phi, measures
 from .pressure import PressureSolver
-
-
-class SimulationError(RuntimeError):
-    """The run cannot go on (the tissue reached the box, or vanished)."""
 
 
 @dataclass
@@ -86,7 +83,6 @@ class PhaseFieldStepper:
         state = State(0.0, 0, grid, phi, np.zeros(grid.n_cells), kappa,
                       fine_margin(grid, self.levels))
         self._check(state)
-        self.pressure.set_grid(grid)
         self._solve_pressure(state)
         return state
 
@@ -119,11 +115,12 @@ class PhaseFieldStepper:
         state.phi, state.u, state.kappa = move(state.phi), move(state.u), move(state.kappa)
         state.grid = grid
         state.margin = fine_margin(grid, self.levels)
-        self.pressure.set_grid(grid)
         self.regrids += 1
         self.timings["regrid"] += time.perf_counter() - start
 
     def _solve_pressure(self, state):
+        if self.pressure.grid is not state.grid:
+            self.pressure.set_grid(state.grid)
         state.u, info = self.pressure.solve(state.phi, state.kappa, state.u)
         self.timings["pressure_setup"] += info.setup_seconds
         self.timings["pressure_solve"] += info.solve_seconds

@@ -52,7 +52,7 @@ def shape_rules(levels, signed_distance, half_width):
         split = np.abs(d) < half_width + reach
         if level < levels.interior:
             split |= d > -reach
-        return split if level < levels.fine else np.zeros_like(split)
+        return split
     return rules
 
 
@@ -70,8 +70,6 @@ def phase_rules(levels, grid, phi, buffer):
 
     def rules(x, y, h, level):
         split = np.zeros(x.shape, bool)
-        if level >= levels.fine:
-            return split
         pts = np.column_stack([x, y])
         if band_tree is not None:
             reach = buffer + _half_diagonal(h) + _half_diagonal(h_band)
