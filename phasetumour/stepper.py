@@ -99,8 +99,8 @@ class PhaseFieldStepper:
             kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa)
         self.timings["allen_cahn"] += time.perf_counter() - start
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
-        new = State(state.t, state.step + 1, state.grid, phi, state.u, kappa, state.margin)
-        new.t = new.step * self.dt
+        new = State((state.step + 1) * self.dt, state.step + 1, state.grid, phi, state.u,
+                    kappa, state.margin)
         self._check(new)
         if np.any(new.margin[np.abs(new.phi) < 1.0] < self.guard):
             self.regrid(new)

@@ -82,7 +82,7 @@ class SnapshotTracker:
 
 
 class ProgressTracker:
-    """A tqdm bar on stderr in model time, with steps/s and the radius."""
+    """A tqdm bar on stderr: steps done, model time t, steps/s and the ETA."""
 
     def __init__(self, t_end, dt, enabled=True, stream=None):
         self.t_end, self.dt, self.enabled = t_end, dt, enabled
