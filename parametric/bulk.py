@@ -99,8 +99,9 @@ class BulkSolution:
         piece (``geometry.piece_midpoint``).
     geometry : CutCells
         The cut-cell geometry the solve used.
-    geometry_seconds, solve_seconds : float
-        Wall time of the geometry, and of assembly + AMG setup + CG + reconstruction.
+    geometry_seconds, assembly_seconds, solve_seconds, reconstruction_seconds : float
+        Wall times of the cut-cell geometry, of the matrix assembly, of the AMG setup
+        and CG, and of the vertex and small-cell reconstruction.
     """
 
     vertex_u: np.ndarray
@@ -114,7 +115,9 @@ class BulkSolution:
     boundary_u: np.ndarray
     geometry: CutCells
     geometry_seconds: float
+    assembly_seconds: float
     solve_seconds: float
+    reconstruction_seconds: float
 
 
 def default_h(vertices):
@@ -295,7 +298,9 @@ def solve(vertices, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=500)
     geom = cut_cells(v, h)
     t1 = time.perf_counter()
     A, b = assemble(geom, alpha, g, f)
+    t2 = time.perf_counter()
     u_fv, iterations = _solve_spd(A, b, tol, maxiter)
+    t3 = time.perf_counter()
     omega = vertex_normals(v)
     omega /= np.hypot(omega[:, 0], omega[:, 1])[:, None]
     vertex_u = reconstruct(geom, u_fv, v, alpha, v, omega, g, small=small)
@@ -312,8 +317,9 @@ def solve(vertices, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=500)
                               geom.piece_normal[first], gp[first], small=small)
     d = _piece_offsets(geom, alpha)
     boundary_u = (u_fv[geom.piece_cell] + d * gp) / (1.0 + d / alpha)
-    t2 = time.perf_counter()
+    t4 = time.perf_counter()
     return BulkSolution(vertex_u=vertex_u, x=geom.x, y=geom.y, u=u, u_fv=u_fv,
                         fraction=geom.fraction, h=h, iterations=iterations,
                         boundary_u=boundary_u, geometry=geom,
-                        geometry_seconds=t1 - t0, solve_seconds=t2 - t1)
+                        geometry_seconds=t1 - t0, assembly_seconds=t2 - t1,
+                        solve_seconds=t3 - t2, reconstruction_seconds=t4 - t3)

@@ -29,6 +29,12 @@ from phasetumour.errors import SimulationError
 from . import bulk, curve, front, spacing
 
 
+#: Parts of a step whose wall time :attr:`ParametricStepper.timings` accumulates: the four
+#: of the bulk solve (see :class:`parametric.bulk.BulkSolution`), the Dziuk step with the
+#: curvature update, and the spacing control with the self-intersection test.
+TIMED = ("geometry", "assembly", "solve", "reconstruction", "front", "spacing")
+
+
 @dataclass
 class FrontState:
     """Polygon, curvature data and pressure at time ``t`` after ``step`` steps."""
@@ -56,17 +62,17 @@ class ParametricStepper:
     def __init__(self, model, shape, config):
         self.model, self.shape, self.config = model, shape, config
         self.dt = config.dt
-        self.timings = dict.fromkeys(("bulk", "front", "spacing"), 0.0)
+        self.timings = dict.fromkeys(TIMED, 0.0)
         self.last = {"pressure_iterations": 0}
 
     def _robin_data(self, kappa):
         return self.model.Q - self.model.beta * kappa
 
     def _solve(self, X, kappa):
-        start = time.perf_counter()
         solution = bulk.solve(X, self.model.alpha, self._robin_data(kappa), f=1.0,
                               h=self.config.h_bulk)
-        self.timings["bulk"] += time.perf_counter() - start
+        for part in TIMED[:4]:
+            self.timings[part] += getattr(solution, f"{part}_seconds")
         self.last["pressure_iterations"] = getattr(solution, "iterations", 0)
         return solution
 
@@ -90,9 +96,10 @@ class ParametricStepper:
         self.timings["front"] += time.perf_counter() - start
         start = time.perf_counter()
         X_new, (kappa,) = spacing.respace(X_new, self.target, values=(kappa,))
+        crossed = curve.self_intersects(X_new)
         self.timings["spacing"] += time.perf_counter() - start
         t = (state.step + 1) * self.dt
-        if curve.self_intersects(X_new):
+        if crossed:
             raise SimulationError(
                 f"the front would cross itself at t = {t:g}; a polygon cannot follow a "
                 "change of topology: use solver = \"phase-field\"")

@@ -7,44 +7,22 @@ Timings are only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
 """
 
 import json
-import time
 from pathlib import Path
-
-import numpy as np
 
 from .model import Model, radial_radius
 from .scenario import load_scenario
 from .simulation import prepare
 from .timeloop import run
-from .trackers import ProgressTracker
+from .trackers import ProgressTracker, StepClockTracker
 
 SCENARIO = Path(__file__).resolve().parent.parent / "runs" / "radial-a1-b0.1.toml"
 PARTS = ("pressure_setup", "pressure_solve", "allen_cahn", "regrid")
 
 
-class _StepClock:
-    """Wall time of every step and the cell count, for medians."""
-
-    def __init__(self):
-        self.seconds, self.cells = [], []
-
-    def start(self, state, n_steps):
-        self._last = time.perf_counter()
-
-    def step(self, state):
-        now = time.perf_counter()
-        self.seconds.append(now - self._last)
-        self.cells.append(state.grid.n_cells)
-        self._last = now
-
-    def finish(self, state, reason):
-        self.reason = reason
-
-
 def measure(scenario, quiet=False):
     """Run ``scenario`` and return its figures as a dict."""
     job = prepare(scenario)
-    clock = _StepClock()
+    clock = StepClockTracker(lambda state: {"cells": state.grid.n_cells})
     bar = ProgressTracker(scenario.output.t_end, job.stepper.dt, enabled=not quiet)
     state, reason = run(job.stepper, scenario.output.t_end, [clock, bar], state=job.state)
     if reason != "done":
@@ -52,15 +30,16 @@ def measure(scenario, quiet=False):
     model = Model(**scenario.model)
     exact = radial_radius(state.t, scenario.initial["radius"], model)
     radius = job.stepper.diagnostics(state)["radius"]
-    return {"cells": int(np.median(clock.cells)), "steps": state.step,
-            "seconds_per_step": float(np.median(clock.seconds)),
+    return {"cells": int(clock.median("cells")), "steps": state.step,
+            "seconds_per_step": clock.median("seconds"),
             "split": {k: job.stepper.timings[k] / state.step for k in PARTS},
             "radius_error": float(abs(radius - exact) / exact),
             "regrids": job.stepper.regrids, "amg_rebuilds": job.stepper.pressure.rebuilds}
 
 
-def main(json_output=False, t_end=0.5, quiet=False, scenario_path=SCENARIO):
+def main(json_output=False, t_end=None, quiet=False, scenario_path=SCENARIO):
     """Print the comparison table (and a JSON line); returns the exit status."""
+    t_end = 0.5 if t_end is None else t_end
     quadtree = load_scenario(scenario_path, t_end=t_end)
     h = quadtree.phase_field.h_fine
     uniform = load_scenario(scenario_path, t_end=t_end, overrides=[

@@ -144,8 +144,12 @@ def cmd_converge(args):
 
 
 def cmd_bench(args):
-    from .bench import main as bench_main
-
+    if args.t_end is not None and not args.t_end > 0:
+        raise UserError(f"bench: --t-end must be positive, got {args.t_end:g}")
+    if args.solver == "parametric":
+        from parametric.bench import main as bench_main
+    else:
+        from .bench import main as bench_main
     return bench_main(json_output=args.json, t_end=args.t_end, quiet=args.quiet)
 
 
@@ -185,9 +189,14 @@ def build_parser():
     conv.add_argument("--quiet", action="store_true", help="no progress bars")
     conv.set_defaults(func=cmd_converge)
 
-    bench = sub.add_parser("bench", help="quadtree against uniform grid on a radial case")
+    bench = sub.add_parser("bench", help="phase field: quadtree against uniform grid; "
+                           "parametric: the split of a step and its growth with h_bulk")
+    bench.add_argument("--solver", choices=("phase-field", "parametric"),
+                       default="phase-field", help="which solver to time")
     bench.add_argument("--json", action="store_true", help="end with one JSON line")
-    bench.add_argument("--t-end", type=float, default=0.5, help="model time (default 0.5)")
+    bench.add_argument("--t-end", type=float,
+                       help="model time (phase field: default 0.5; parametric: each "
+                            "case's, 0.5 and 1)")
     bench.add_argument("--quiet", action="store_true", help="no progress bars")
     bench.set_defaults(func=cmd_bench)
     return parser

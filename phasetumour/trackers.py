@@ -1,6 +1,7 @@
 """Trackers: what the time loop reports to. Output and progress live here, not in the loop."""
 
 import sys
+import time
 
 import numpy as np
 from tqdm import tqdm
@@ -122,3 +123,31 @@ class MemoryTracker(_History):
 
     def column(self, key):
         return np.array([row[key] for row in self.rows])
+
+
+class StepClockTracker:
+    """Wall time of every step and, per step, the sizes ``sizes(state)`` returns (a dict),
+    so that a benchmark can quote medians over the steps of one run."""
+
+    def __init__(self, sizes):
+        self.sizes = sizes
+        self.seconds, self.records = [], []
+        self.reason = None
+
+    def start(self, state, n_steps):
+        self._last = time.perf_counter()
+
+    def step(self, state):
+        now = time.perf_counter()
+        self.seconds.append(now - self._last)
+        self.records.append(self.sizes(state))
+        self._last = now
+
+    def finish(self, state, reason):
+        self.reason = reason
+
+    def median(self, key):
+        """Median of one size over the steps (``"seconds"`` for the wall time)."""
+        if key == "seconds":
+            return float(np.median(self.seconds))
+        return float(np.median([r[key] for r in self.records]))

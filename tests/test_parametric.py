@@ -1,33 +1,38 @@
 """The front-tracking solver end to end: radial regression, refusals, a crossing front.
 
-The radial cases run to t = 0.1 rather than the scenarios' 0.5: a step costs tens of
-milliseconds (the cut-cell geometry, through shapely, dominates), and eight full runs
-would take most of the suite's time budget.
+The radial cases run to the scenarios' t = 0.5 with dt = 5e-3 and h_bulk = 0.1 instead
+of the files' 1e-3 and 0.05, so that the eight runs take about 30 s. Measured on all
+eight: the largest radius error is 7.4e-4 with these settings, 1.1e-3 at dt = 5e-3 and
+h_bulk = 0.05; the largest boundary-pressure error 9.6e-3 and 8.3e-3.
 """
 
+import json
 from pathlib import Path
 
 import h5py
 import numpy as np
 import pytest
+import shapely
 
 from phasetumour.cli import main
+from parametric import curve
+from parametric.simulation import ParametricStepper
 from phasetumour.model import Model, radial_pressure, radial_radius
-from phasetumour.scenario import load_scenario
+from phasetumour.scenario import ParametricConfig, load_scenario
 from phasetumour.simulation import prepare
 from phasetumour.timeloop import run
 from phasetumour.trackers import MemoryTracker
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
-T_END = 0.1
+T_END = 0.5
+COARSE = ["solver=parametric", "parametric.dt=0.005", "parametric.h_bulk=0.1"]
 RADIAL = ["radial-a1-b0.1", "radial-a0.1-b0.1", "radial-a1-b1", "radial-a0.1-b1",
           "radial-a1-g0.1", "radial-a0.1-g0.1", "radial-a1-g1", "radial-a0.1-g1"]
 
 
 @pytest.mark.parametrize("name", RADIAL)
 def test_radial_cases(name):
-    scenario = load_scenario(RUNS / f"{name}.toml", overrides=["solver=parametric"],
-                             t_end=T_END)
+    scenario = load_scenario(RUNS / f"{name}.toml", overrides=COARSE, t_end=T_END)
     model = Model(**scenario.model)
     job = prepare(scenario)
     memory = MemoryTracker(job.stepper)
@@ -53,10 +58,44 @@ def test_union_of_circles_is_refused(tmp_path, capsys):
     assert not list(tmp_path.iterdir())
 
 
-def test_crossing_front_stops_the_run_and_keeps_the_file(tmp_path, capsys, monkeypatch):
-    from parametric import curve
-    from parametric.simulation import ParametricStepper
+class _SlitAnnulus:
+    """The annulus 0.6 < r < 1.2 with a slit of width ``gap`` along the positive x axis,
+    sampled uniformly in arc length: a growing front whose two sides of the slit meet."""
 
+    def __init__(self, gap):
+        self.gap = gap
+
+    def polygon(self, n):
+        r0, r1, half = 0.6, 1.2, self.gap / 2
+        a0, a1 = np.arcsin(half / r1), np.arcsin(half / r0)
+        z = np.concatenate([r1 * np.exp(1j * np.linspace(a0, 2 * np.pi - a0, n // 2)),
+                            r0 * np.exp(1j * np.linspace(2 * np.pi - a1, a1, n - n // 2))])
+        ring = shapely.LinearRing(np.column_stack([z.real, z.imag]))
+        s = np.linspace(0.0, ring.length, n, endpoint=False)
+        return shapely.get_coordinates(shapely.line_interpolate_point(ring, s))
+
+    def closest_curvature(self, x, y):
+        return np.zeros_like(x)  # unused: beta = 0
+
+
+def test_closing_slit_is_detected_when_the_sides_meet():
+    """A real change of topology: the sides of a slit of width 0.04 grow into each other.
+
+    Each side moves at about u/alpha = 0.7-0.8, so they meet near t = 0.02 / 0.75 = 0.027.
+    """
+    stepper = ParametricStepper(Model(Q=1.0, alpha=1.0, beta=0.0, gamma=0.1),
+                                _SlitAnnulus(0.04), ParametricConfig(0.005, 200, 0.05))
+    state = stepper.initial_state()
+    assert not curve.self_intersects(state.X)
+    state, reason = run(stepper, 1.0, [], state=state)
+    assert reason.startswith("error: the front would cross itself at t = ")
+    t_cross = float(reason.split("t = ")[1].split(";")[0])
+    assert 0.015 <= t_cross <= 0.04
+    assert state.t == pytest.approx(t_cross - 0.005)  # the last state is kept, and simple
+    assert not curve.self_intersects(state.X)
+
+
+def test_crossing_front_stops_the_run_and_keeps_the_file(tmp_path, capsys, monkeypatch):
     original_step = ParametricStepper.step
 
     def step(self, state):
@@ -78,3 +117,22 @@ def test_crossing_front_stops_the_run_and_keeps_the_file(tmp_path, capsys, monke
         for key in ("X", "u_vertices", "x", "y", "h", "u"):
             assert key in last
         assert last["X"].shape[1] == 2 and last["u_vertices"].shape == (last["X"].shape[0],)
+
+
+def test_bench_reports_vertices_cells_and_the_split(monkeypatch, capsys):
+    from parametric import bench
+
+    monkeypatch.setattr(bench, "SCALING_H", (0.2, 0.1))
+    monkeypatch.setattr(bench, "SCALING_STEPS", 2)
+    assert main(["bench", "--solver", "parametric", "--t-end", "0.003", "--json",
+                 "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "geometry" in out and "cells^" in out
+    result = json.loads(out.strip().splitlines()[-1])
+    radial = result["cases"]["radial-a1-b0.1"]
+    assert radial["steps"] == 3 and radial["vertices"] == 96
+    # the disc of radius 1.5 covers about pi 1.5^2 / h^2 cells, plus the cut ones
+    assert np.pi * 1.5**2 / 0.05**2 < radial["cells"] < np.pi * 1.6**2 / 0.05**2
+    assert all(v > 0 for v in radial["split"].values())
+    cells = result["scaling"]["cells"]
+    assert 3.5 < cells[1] / cells[0] < 4.5

@@ -74,11 +74,13 @@ def test_there_are_enough_run_files():
 def test_run_file_loads(path):
     s = load_scenario(path)
     assert s.name == path.stem  # the file name is the scenario name
-    assert s.solver == "phase-field"
+    assert s.solver in ("phase-field", "parametric")
     assert s.path == str(path)
     assert path.read_text().startswith("#")  # each file explains itself
     assert set(s.model) == {"Q", "alpha", "beta", "gamma"}
-    assert s.phase_field.dt < s.phase_field.epsilon**2 / (s.model["beta"] + s.model["gamma"])
+    if s.phase_field is not None:
+        bound = s.phase_field.epsilon**2 / (s.model["beta"] + s.model["gamma"])
+        assert s.phase_field.dt < bound
     # the stored text reloads to the same scenario
     again = loads_scenario(s.text, path=s.path)
     assert again == s
