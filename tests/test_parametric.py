@@ -136,3 +136,37 @@ def test_bench_reports_vertices_cells_and_the_split(monkeypatch, capsys):
     assert all(v > 0 for v in radial["split"].values())
     cells = result["scaling"]["cells"]
     assert 3.5 < cells[1] / cells[0] < 4.5
+
+
+def test_non_convex_front_keeps_its_spacing_band_and_its_mass_balance():
+    """The perturbed ellipse of runs/ (concave between its six bumps), full solver."""
+    scenario = load_scenario(RUNS / "perturbed-ellipse-a0.1-g0.1.toml", t_end=0.3,
+                             overrides=["parametric.h_bulk=0.1", "parametric.dt=0.002"])
+    job = prepare(scenario)
+    X0 = job.state.X
+    hull = shapely.convex_hull(shapely.Polygon(X0)).area
+    assert hull > 1.1 * curve.area(X0)
+
+    class Band:
+        ratios = []
+
+        def start(self, state, n_steps):
+            pass
+
+        def step(self, state):
+            self.ratios.append(curve.edge_lengths(state.X) / job.stepper.target)
+
+        def finish(self, state, reason):
+            pass
+
+    band, memory = Band(), MemoryTracker(job.stepper)
+    state, reason = run(job.stepper, 0.3, [band, memory], state=job.state)
+    assert reason == "done" and len(band.ratios) == 150
+    assert min(r.min() for r in band.ratios) >= 0.5
+    assert max(r.max() for r in band.ratios) <= 1.6
+    # d|Omega|/dt = Q |Gamma| - |Omega| - 2 pi gamma, step by step (trapezoidal rule)
+    residual = np.abs(memory.column("mass_residual")[1:])
+    rhs = np.abs(memory.column("mass_rhs")[1:])
+    print(f"mass residual: mean {residual.mean() / rhs.mean():.2e}, "
+          f"max {residual.max() / rhs.mean():.2e}")
+    assert residual.mean() < 0.01 * rhs.mean()
