@@ -1,4 +1,5 @@
-"""Command line: ``python -m phasetumour run | list | show | converge | bench``.
+"""Command line: ``python -m phasetumour run | list | show | converge | bench | plot |
+compare | movie | paper``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
 exits with status 2; a run that a solver had to stop exits with status 1 after writing
@@ -12,11 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import UserError
+
 EXIT_USER_ERROR = 2
-
-
-class UserError(Exception):
-    """Something the user can fix; reported as one line, exit status 2."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -199,7 +198,42 @@ def build_parser():
                             "case's, 0.5 and 1)")
     bench.add_argument("--quiet", action="store_true", help="no progress bars")
     bench.set_defaults(func=cmd_bench)
+
+    plot = sub.add_parser("plot", help="snapshot panels and histories of a run file")
+    plot.add_argument("file", help="HDF5 file written by run")
+    plot.add_argument("--times", type=float, nargs="+", help="snapshot times (default: 4 "
+                      "spread over the run; the nearest stored snapshot is drawn)")
+    plot.add_argument("--out", help="output directory (default: the file's)")
+    plot.add_argument("--grid", action="store_true", help="draw the cells")
+    plot.set_defaults(func=_graphics("cmd_plot"))
+
+    compare = sub.add_parser("compare", help="two runs of a scenario: interfaces over each "
+                             "other, areas and their Hausdorff distance against time")
+    compare.add_argument("a", help="run file (the phase field, if one is, is drawn under)")
+    compare.add_argument("b", help="run file")
+    compare.add_argument("--times", type=float, nargs="+", help="common snapshot times")
+    compare.add_argument("--out", help="output directory (default: the first file's)")
+    compare.set_defaults(func=_graphics("cmd_compare"))
+
+    movie = sub.add_parser("movie", help="every snapshot of a run as an animated GIF or MP4")
+    movie.add_argument("file", help="HDF5 file written by run")
+    movie.add_argument("--format", choices=("gif", "mp4"),
+                       help="default: mp4 when ffmpeg is on the PATH, else gif")
+    movie.add_argument("--fps", type=int, default=8, help="frames per second (default 8)")
+    movie.add_argument("--out", help="output directory (default: the file's)")
+    movie.add_argument("--grid", action="store_true", help="draw the cells")
+    movie.add_argument("--quiet", action="store_true", help="no progress bar")
+    movie.set_defaults(func=_graphics("cmd_movie"))
     return parser
+
+
+def _graphics(name):
+    """A picture command, imported (with matplotlib) only when it runs."""
+    def command(args):
+        from .graphics import commands
+
+        return getattr(commands, name)(args)
+    return command
 
 
 def main(argv=None):

@@ -1,6 +1,11 @@
-"""The error a solver raises when a run cannot go on."""
+"""The errors the package reports: a run that cannot go on, and input a user can fix."""
 
 
 class SimulationError(RuntimeError):
     """The run cannot go on: the tissue reached the box or vanished, a front would cross
     itself, or a solver did not converge. The time loop ends the run cleanly on it."""
+
+
+class UserError(Exception):
+    """Something the user can fix (a file, a key, a value); the command line reports it
+    as one line and exits with status 2."""

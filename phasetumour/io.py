@@ -7,6 +7,7 @@ each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
 
 import time
 import tomllib
+from dataclasses import dataclass
 
 import h5py
 import numpy as np
@@ -124,3 +125,66 @@ def summary(path):
             last = snaps[-1][1]
             lines.append("  last: " + ", ".join(f"{k} {last[k].shape}" for k in last))
     return "\n".join(lines)
+
+
+@dataclass
+class Snapshot:
+    """One stored snapshot: its time and arrays (``x``, ``y``, ``h``, ``phi``, ``u`` for the
+    phase field; ``X``, ``u_vertices`` and the bulk cells for the parametric solver)."""
+
+    t: float
+    arrays: dict
+
+    def __getitem__(self, key):
+        return self.arrays[key]
+
+
+@dataclass
+class RunFile:
+    """A run file read whole: scenario (validated), solver, history and snapshots."""
+
+    path: str
+    scenario: object
+    solver: str
+    history: dict
+    snapshots: list
+
+    @property
+    def name(self):
+        return self.scenario.name
+
+    def nearest(self, times):
+        """The snapshots closest to each of ``times`` (in that order, repeats dropped)."""
+        stored = np.array([s.t for s in self.snapshots])
+        picked = []
+        for t in times:
+            k = int(np.argmin(np.abs(stored - t)))
+            if k not in picked:
+                picked.append(k)
+        return [self.snapshots[k] for k in picked]
+
+
+def read_run(path):
+    """Read a run file for plotting.
+
+    Raises
+    ------
+    OSError
+        When ``path`` is not a readable HDF5 file.
+    ValueError
+        When it is not a phasetumour run file (no scenario, no snapshots group).
+    """
+    from .scenario import ScenarioError, loads_scenario
+
+    with h5py.File(path, "r") as f:
+        if "scenario" not in f.attrs or "snapshots" not in f or "history" not in f:
+            raise ValueError(f"{path}: not a phasetumour run file")
+        try:
+            scenario = loads_scenario(str(f.attrs["scenario"]))
+        except ScenarioError as exc:
+            raise ValueError(f"{path}: its scenario does not load: {exc}") from None
+        solver = str(f.attrs.get("solver", scenario.solver))
+        history = {k: f["history"][k][()] for k in f["history"]}
+        snapshots = [Snapshot(float(g.attrs["t"]), {k: g[k][()] for k in g})
+                     for _, g in sorted(f["snapshots"].items())]
+    return RunFile(str(path), scenario, solver, history, snapshots)

@@ -1,0 +1,100 @@
+"""The picture commands of the command line: ``plot``, ``compare`` and ``movie``.
+
+Each takes the parsed arguments, raises :class:`phasetumour.errors.UserError` for what the
+user can fix (a missing or foreign file, a time outside the run, an unwritable directory)
+and prints the paths it wrote.
+"""
+
+import os
+from pathlib import Path
+
+from tqdm import tqdm
+
+from ..errors import UserError
+from ..io import read_run
+
+
+def load(path):
+    """Read a run file, or say in one line why it cannot be read."""
+    if not Path(path).is_file():
+        raise UserError(f"{path}: no such file")
+    try:
+        run = read_run(path)
+    except (OSError, KeyError, ValueError) as exc:
+        raise UserError(f"{path}: not a phasetumour run file ({exc})") from None
+    if not run.snapshots:
+        raise UserError(f"{path}: the run has no snapshots")
+    return run
+
+
+def out_directory(directory, default):
+    out = Path(directory) if directory else Path(default).parent
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"--out {out}: cannot create directory ({exc.strerror})") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise UserError(f"--out {out}: directory is not writable")
+    return out
+
+
+def check_times(run, times):
+    """Refuse requested times outside the stored snapshots (by more than half a gap)."""
+    if not times:
+        return None
+    stored = [s.t for s in run.snapshots]
+    lo, hi = stored[0], stored[-1]
+    slack = 0.5 * (hi - lo) / max(len(stored) - 1, 1)
+    for t in times:
+        if not lo - slack <= t <= hi + slack:
+            raise UserError(f"--times {t:g}: {run.path} has snapshots from t = {lo:g} "
+                            f"to {hi:g}")
+    return times
+
+
+def cmd_plot(args):
+    from .figures import history_figure, save, snapshot_figure
+
+    run = load(args.file)
+    times = check_times(run, args.times)
+    out = out_directory(args.out, args.file)
+    stem = Path(args.file).stem
+    paths = [save(snapshot_figure(run, times, grid=args.grid), out / f"{stem}-snapshots.png"),
+             save(history_figure(run), out / f"{stem}-history.png")]
+    for path in paths:
+        print(f"wrote {path}")
+    return 0
+
+
+def cmd_compare(args):
+    from .compare import compare_figure, format_rows
+    from .figures import save
+
+    a, b = load(args.a), load(args.b)
+    times = check_times(a, args.times)
+    try:
+        fig, rows = compare_figure(a, b, times)
+    except ValueError as exc:
+        raise UserError(f"{args.a}, {args.b}: {exc}") from None
+    out = out_directory(args.out, args.a)
+    path = save(fig, out / f"{Path(args.a).stem}-vs-{Path(args.b).stem}.png")
+    print(format_rows(a, b, rows))
+    print(f"wrote {path}")
+    return 0
+
+
+def cmd_movie(args):
+    from .movie import default_format, write_movie
+
+    run = load(args.file)
+    fmt = args.format or default_format()
+    out = out_directory(args.out, args.file)
+    path = out / f"{Path(args.file).stem}.{fmt}"
+    with tqdm(total=len(run.snapshots), unit="frame", disable=args.quiet) as bar:
+        try:
+            write_movie(run, path, fmt, fps=args.fps, grid=args.grid,
+                        progress=lambda: bar.update())
+        except ValueError as exc:
+            raise UserError(f"movie: {exc}") from None
+    print(f"wrote {path} ({len(run.snapshots)} frames)")
+    return 0

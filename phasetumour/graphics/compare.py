@@ -1,0 +1,116 @@
+r"""``python -m phasetumour compare A.h5 B.h5``: two runs of one scenario side by side.
+
+The paper's bottom-row view: the interface of one run drawn over the phase field (or the
+pressure) of the other at the times both stored, then the radius (circles) or the area of
+both against time and the distance between the two interfaces,
+
+.. math::
+    d_H(\Gamma_A, \Gamma_B) = \max\Big(\sup_{a \in \Gamma_A} \operatorname{dist}(a, \Gamma_B),
+    \sup_{b \in \Gamma_B} \operatorname{dist}(b, \Gamma_A)\Big),
+
+the symmetric Hausdorff distance of the zero level set and the polygon, computed by
+shapely on both curves densified to a quarter of their segment lengths.
+"""
+
+import matplotlib.pyplot as plt
+import numpy as np
+import shapely
+
+from ..model import Model, radial_radius
+from . import panels
+from .figures import box_of, is_radial
+
+
+def matching_times(a, b, tol=1e-9):
+    """Snapshot times stored in both runs (within ``tol`` relative to the larger)."""
+    tb = np.array([s.t for s in b.snapshots])
+    out = []
+    for s in a.snapshots:
+        if tb.size and np.min(np.abs(tb - s.t)) <= tol * max(1.0, abs(s.t)):
+            out.append(s.t)
+    return out
+
+
+def hausdorff(lines_a, lines_b):
+    """Symmetric Hausdorff distance between two sets of polylines."""
+    if not lines_a or not lines_b:
+        return float("nan")
+    ma, mb = shapely.MultiLineString(lines_a), shapely.MultiLineString(lines_b)
+    return float(shapely.hausdorff_distance(ma, mb, densify=0.25))
+
+
+def distances(a, b, times):
+    """Rows ``(t, area A, area B, Hausdorff distance)`` at the given common times."""
+    box_a, box_b = box_of(a), box_of(b)
+    rows = []
+    for sa, sb in zip(a.nearest(times), b.nearest(times)):
+        la, lb = panels.interface_lines(sa, box_a), panels.interface_lines(sb, box_b)
+        rows.append((sa.t, np.interp(sa.t, a.history["t"], a.history["area"]),
+                     np.interp(sb.t, b.history["t"], b.history["area"]), hausdorff(la, lb)))
+    return rows
+
+
+def _background(run):
+    """The run whose field is drawn under both interfaces: a phase field if there is one."""
+    return run.solver == "phase-field"
+
+
+def compare_figure(a, b, times=None, shown=4):
+    """Panels at up to ``shown`` common times (or ``times``), then the histories and the
+    distance between the interfaces at every common time."""
+    common = matching_times(a, b)
+    if not common:
+        raise ValueError("the two runs have no snapshot time in common")
+    rows = distances(a, b, common)
+    if times is None:
+        times = [common[k] for k in np.unique(np.linspace(0, len(common) - 1,
+                                                          min(shown, len(common))).astype(int))]
+    under, over = (a, b) if _background(a) or not _background(b) else (b, a)
+    snaps_u, snaps_o = under.nearest(times), over.nearest(times)
+    box_u, box_o = box_of(under), box_of(over)
+    n = len(snaps_u)
+    fig = plt.figure(figsize=(max(2.6 * n, 7.5) + 0.8, 6.2), constrained_layout=True)
+    top, bottom = fig.subfigures(2, 1, height_ratios=[1.1, 1])
+    axes = np.atleast_1d(top.subplots(1, n))
+    xlim, ylim = panels.limits(snaps_u + snaps_o, box_u if box_u else box_o)
+    vmin, vmax = panels.u_range(snaps_u)
+    for ax, su, so in zip(axes, snaps_u, snaps_o):
+        if under.solver == "phase-field":
+            image = panels.draw_phi(ax, su, box_u)
+        else:
+            image = panels.draw_u(ax, su, box_u, vmin, vmax)
+        panels.draw_interface(ax, so, box_o, color="gold", lw=1.2, label=over.solver)
+        panels.finish_axis(ax, xlim, ylim, f"t = {su.t:g}")
+    top.colorbar(image, ax=list(axes), shrink=0.85,
+                 label="phi" if under.solver == "phase-field" else "u")
+    axes[0].legend(loc="lower left", fontsize=7, framealpha=0.8)
+    top.suptitle(f"{under.name} ({under.solver}, black) and {over.name} "
+                 f"({over.solver}, gold)", fontsize=10)
+
+    ax_h, ax_d = bottom.subplots(1, 2)
+    key = "radius" if is_radial(a.scenario) else "area"
+    for run in (a, b):
+        ax_h.plot(run.history["t"], run.history[key], label=f"{run.name} ({run.solver})")
+    if key == "radius":
+        t = a.history["t"]
+        ax_h.plot(t, radial_radius(t, a.scenario.initial["radius"], Model(**a.scenario.model)),
+                  "k--", lw=1, label="exact")
+    ax_h.set_xlabel("t")
+    ax_h.set_ylabel(key)
+    ax_h.legend(fontsize=7)
+    r = np.array(rows)
+    ax_d.plot(r[:, 0], r[:, 3], "o-", ms=3)
+    ax_d.set_xlabel("t")
+    ax_d.set_ylabel("Hausdorff distance of the interfaces")
+    for ax in (ax_h, ax_d):
+        ax.grid(True, alpha=0.3)
+    return fig, rows
+
+
+def format_rows(a, b, rows):
+    lines = [f"{'t':>8} {'area ' + a.solver:>18} {'area ' + b.solver:>18} "
+             f"{'difference':>10} {'Hausdorff':>10}"]
+    for t, area_a, area_b, d in rows:
+        lines.append(f"{t:>8g} {area_a:>18.6g} {area_b:>18.6g} "
+                     f"{(area_a - area_b) / area_b:>+10.2%} {d:>10.4g}")
+    return "\n".join(lines)

@@ -1,0 +1,74 @@
+"""The figures of ``python -m phasetumour plot``: snapshots and histories of one run."""
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..model import Model, radial_radius
+from . import panels
+
+
+def box_of(run):
+    """Half-width of the phase-field domain, or None for a parametric run."""
+    pf = run.scenario.phase_field
+    return pf.box if (pf is not None and run.solver == "phase-field") else None
+
+
+def default_times(run, count=4):
+    """``count`` snapshot times spread evenly over the run, first and last included."""
+    t = np.array([s.t for s in run.snapshots])
+    return list(np.linspace(t[0], t[-1], min(count, t.size)))
+
+
+def snapshot_figure(run, times=None, grid=False):
+    """A column per snapshot: the pressure (with colour bar), and for the phase field the
+    phase field in red and blue below it."""
+    snaps = run.nearest(default_times(run) if times is None else times)
+    box = box_of(run)
+    rows = 2 if run.solver == "phase-field" else 1
+    fig, axes = plt.subplots(rows, len(snaps), figsize=(2.6 * len(snaps) + 0.8, 2.6 * rows),
+                             squeeze=False, constrained_layout=True)
+    xlim, ylim = panels.limits(snaps, box)
+    vmin, vmax = panels.u_range(snaps)
+    for k, snap in enumerate(snaps):
+        image = panels.draw_u(axes[0, k], snap, box, vmin, vmax, grid)
+        panels.finish_axis(axes[0, k], xlim, ylim, f"u, t = {snap.t:g}")
+        if rows == 2:
+            phi_image = panels.draw_phi(axes[1, k], snap, box, grid)
+            panels.finish_axis(axes[1, k], xlim, ylim, f"phi, t = {snap.t:g}")
+    fig.colorbar(image, ax=axes[0, :], shrink=0.9, label="u")
+    if rows == 2:
+        fig.colorbar(phi_image, ax=axes[1, :], shrink=0.9, label="phi")
+    fig.suptitle(f"{run.name} ({run.solver})", fontsize=10)
+    return fig
+
+
+def is_radial(scenario):
+    return scenario.initial.get("shape") == "circle"
+
+
+def history_figure(run):
+    """Radius against time (with the exact radial curve for a circle), area and perimeter."""
+    h, sc = run.history, run.scenario
+    t = h["t"]
+    fig, (ax_r, ax_a) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
+    ax_r.plot(t, h["radius"], label=run.solver)
+    if is_radial(sc):
+        exact = radial_radius(t, sc.initial["radius"], Model(**sc.model))
+        ax_r.plot(t, exact, "k--", lw=1, label="exact R(t)")
+    ax_r.set_xlabel("t")
+    ax_r.set_ylabel(r"radius $\sqrt{|\Omega|/\pi}$")
+    ax_r.legend(fontsize=8)
+    ax_a.plot(t, h["area"], label="area")
+    ax_a.plot(t, h["perimeter"], label="perimeter")
+    ax_a.set_xlabel("t")
+    ax_a.legend(fontsize=8)
+    for ax in (ax_r, ax_a):
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(f"{run.name} ({run.solver})", fontsize=10)
+    return fig
+
+
+def save(fig, path, dpi=110):
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path

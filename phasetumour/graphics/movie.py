@@ -1,0 +1,69 @@
+"""``python -m phasetumour movie FILE.h5``: every snapshot of a run as one frame.
+
+Each frame is the snapshot figure of one time (the pressure, and the phase field for the
+diffuse-interface solver) with colour range and axis limits fixed over the whole run,
+so that growth is seen, not rescaled away. The movie is an MP4 when ffmpeg is on the
+machine and an animated GIF (Pillow, a matplotlib dependency) otherwise or on request.
+"""
+
+import shutil
+
+import matplotlib.pyplot as plt
+from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+
+from . import panels
+from .figures import box_of
+
+
+def default_format():
+    return "mp4" if shutil.which("ffmpeg") else "gif"
+
+
+def write_movie(run, path, fmt=None, fps=8, dpi=80, grid=False, progress=None):
+    """Write the movie of ``run`` to ``path``; returns ``(path, frames)``.
+
+    Parameters
+    ----------
+    run : phasetumour.io.RunFile
+    path : str or Path
+    fmt : {"gif", "mp4"}, optional
+        Default: :func:`default_format`.
+    progress : callable, optional
+        Called with no argument after each frame (a progress bar's ``update``).
+    """
+    fmt = fmt or default_format()
+    if fmt == "mp4" and not shutil.which("ffmpeg"):
+        raise ValueError("an MP4 needs ffmpeg on the PATH; use --format gif")
+    snaps, box = run.snapshots, box_of(run)
+    rows = 2 if run.solver == "phase-field" else 1
+    fig, axes = plt.subplots(1, rows, figsize=(3.6 * rows + 0.6, 3.6), squeeze=False,
+                             constrained_layout=True)
+    axes = axes[0]
+    xlim, ylim = panels.limits(snaps, box)
+    vmin, vmax = panels.u_range(snaps)
+
+    scale = ScalarMappable(Normalize(vmin, vmax), cmap=panels.U_CMAP)
+    fig.colorbar(scale, ax=axes[0], shrink=0.85, label="u")
+    fig.suptitle(f"{run.name} ({run.solver})", fontsize=10)
+
+    def draw(k):
+        for ax in axes:
+            ax.clear()
+        snap = snaps[k]
+        panels.draw_u(axes[0], snap, box, vmin, vmax, grid)
+        panels.finish_axis(axes[0], xlim, ylim, f"u, t = {snap.t:g}")
+        if rows == 2:
+            panels.draw_phi(axes[1], snap, box, grid)
+            panels.finish_axis(axes[1], xlim, ylim, f"phi, t = {snap.t:g}")
+        if progress is not None:
+            progress()
+        return []
+
+    animation = FuncAnimation(fig, draw, frames=len(snaps), init_func=lambda: [], blit=False,
+                              repeat=False)
+    writer = FFMpegWriter(fps=fps) if fmt == "mp4" else PillowWriter(fps=fps)
+    animation.save(str(path), writer=writer, dpi=dpi)
+    plt.close(fig)
+    return path, len(snaps)
