@@ -1,0 +1,110 @@
+"""Pictures: the raster and contour helpers against the live grid, and a smoke test of
+``plot``, ``compare`` and ``movie`` on two tiny runs of one scenario (files exist, open as
+images, have the size their figures ask for), plus their refusals."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from phasetumour.cli import main
+from phasetumour.contour import zero_contours
+from phasetumour.graphics import fields
+from phasetumour.scenario import load_scenario
+from phasetumour.simulation import prepare
+
+RUNS = Path(__file__).resolve().parent.parent / "runs"
+SOURCE = RUNS / "radial-a1-b0.1.toml"
+COMMON = ["--t-end", "0.02", "--set", "output.snapshot_every=0.01", "--quiet"]
+PHASE_FIELD = ["--set", "phase_field.h_fine=0.05", "--set", "phase_field.epsilon=0.15",
+               "--set", "phase_field.h_interior=0.1", "--set", "phase_field.h_coarse=0.4",
+               "--set", "phase_field.dt=0.002"]
+PARAMETRIC = ["--solver", "parametric", "--set", "parametric.dt=0.005",
+              "--set", "parametric.h_bulk=0.2", "--set", 'name="radial-parametric"']
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    out = tmp_path_factory.mktemp("runs")
+    assert main(["run", str(SOURCE), "--out", str(out), *COMMON, *PHASE_FIELD]) == 0
+    assert main(["run", str(SOURCE), "--out", str(out), *COMMON, *PARAMETRIC]) == 0
+    return out / "radial-a1-b0.1.h5", out / "radial-parametric.h5"
+
+
+def test_levels_hold_every_leaf_once_and_contours_match_the_live_grid():
+    scenario = load_scenario(SOURCE, overrides=["phase_field.h_fine=0.05",
+                                                "phase_field.epsilon=0.15"])
+    job = prepare(scenario)
+    grid, phi, box = job.state.grid, job.state.phi, scenario.phase_field.box
+    lv = fields.levels(grid.x, grid.y, grid.h, phi, box)
+    assert len(lv) == len(np.unique(grid.h)) >= 3
+    assert sum(np.isfinite(level.values).sum() for level in lv) == grid.n_cells
+    # the drawn squares tile D exactly once
+    covered = sum(np.isfinite(level.values).sum() * level.h**2 for level in lv)
+    assert covered == pytest.approx((2 * box) ** 2, rel=1e-12)
+    assert np.allclose(np.sort(np.concatenate([lv_.values[np.isfinite(lv_.values)]
+                                               for lv_ in lv])), np.sort(phi))
+    ours = fields.zero_level_set(grid.x, grid.y, grid.h, phi, box)
+    live = zero_contours(grid, phi)
+    assert len(ours) == len(live) == 1
+    assert np.allclose(ours[0], live[0], atol=1e-12)
+    r = np.hypot(ours[0][:, 0], ours[0][:, 1])
+    assert np.abs(r - 1.5).max() < 0.05 * 0.15
+
+
+def _image(path):
+    with Image.open(path) as im:
+        im.load()
+        return im.size, getattr(im, "n_frames", 1)
+
+
+def test_plot_writes_snapshot_and_history_figures(runs, tmp_path, capsys):
+    pf, pm = runs
+    assert main(["plot", str(pf), "--out", str(tmp_path), "--times", "0", "0.02"]) == 0
+    assert main(["plot", str(pm), "--out", str(tmp_path), "--grid"]) == 0
+    # two snapshots: 2 x 2.6 + 0.8 inches wide, two rows of 2.6 inches, at 110 dpi
+    assert _image(tmp_path / "radial-a1-b0.1-snapshots.png") == ((660, 572), 1)
+    # three snapshots of the parametric run, one row
+    assert _image(tmp_path / "radial-parametric-snapshots.png") == ((946, 286), 1)
+    for stem in ("radial-a1-b0.1", "radial-parametric"):
+        assert _image(tmp_path / f"{stem}-history.png") == ((990, 374), 1)
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_compare_reports_areas_and_interface_distance(runs, tmp_path, capsys):
+    pf, pm = runs
+    assert main(["compare", str(pf), str(pm), "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines()[1:4]]
+    assert [float(r[0]) for r in rows] == [0.0, 0.01, 0.02]
+    # both start from the circle of radius 1.5: areas within 1 %, interfaces within
+    # a fraction of the phase-field cells (0.047)
+    for r in rows:
+        assert abs(float(r[3].rstrip("%"))) < 1.0
+        assert float(r[4]) < 0.05
+    size, _ = _image(tmp_path / "radial-a1-b0.1-vs-radial-parametric.png")
+    assert size[0] > 800 and size[1] > 600
+
+
+def test_movie_has_one_frame_per_snapshot(runs, tmp_path, capsys):
+    pf, _ = runs
+    assert main(["movie", str(pf), "--format", "gif", "--out", str(tmp_path), "--quiet"]) == 0
+    # 2 panels: (3.6 * 2 + 0.6) x 3.6 inches at 80 dpi
+    assert _image(tmp_path / "radial-a1-b0.1.gif") == ((624, 288), 3)
+    assert "3 frames" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["plot", "missing.h5"], "missing.h5: no such file"),
+    (["plot", "{scenario}"], "not a phasetumour run file"),
+    (["plot", "{pf}", "--times", "5"], "--times 5"),
+    (["movie", "{pf}", "--format", "avi"], "invalid choice"),
+])
+def test_picture_commands_refuse_bad_input(runs, tmp_path, capsys, argv, message):
+    pf, _ = runs
+    argv = [a.format(scenario=SOURCE, pf=pf) for a in argv]
+    assert main(argv + ["--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err
+    assert not list(tmp_path.iterdir())
