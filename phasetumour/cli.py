@@ -224,7 +224,23 @@ def build_parser():
     movie.add_argument("--grid", action="store_true", help="draw the cells")
     movie.add_argument("--quiet", action="store_true", help="no progress bar")
     movie.set_defaults(func=_graphics("cmd_movie"))
+
+    paper = sub.add_parser("paper", help="run every simulation of the paper and write a "
+                           "gallery (one PNG per figure, index.html)")
+    paper.add_argument("--quick", action="store_true",
+                       help="coarse settings and t_end <= 1: minutes instead of hours")
+    paper.add_argument("--out", default="gallery", help="output directory (default gallery/)")
+    paper.add_argument("--only", nargs="+", metavar="NAME", help="only these scenarios")
+    paper.add_argument("--runs", help="directory of scenario files (default runs/)")
+    paper.add_argument("--quiet", action="store_true", help="no progress bars")
+    paper.set_defaults(func=cmd_paper)
     return parser
+
+
+def cmd_paper(args):
+    from .paper import main as paper_main
+
+    return paper_main(args, Path(args.runs) if args.runs else _runs_directory())
 
 
 def _graphics(name):

@@ -6,6 +6,8 @@ phase-field discretisation and the output schedule::
     name = "radial-a1-b0.1"
     description = "one line"
     solver = "phase-field"            # or "parametric"
+    figure = "f:radial"               # optional: the paper's figure (or section) label
+    paper_solvers = ["phase-field", "parametric"]   # optional: the solvers it used there
 
     [model]        Q, alpha, beta, gamma (= 0 by default)
     [initial]      shape = "circle" | "ellipse" | "circles" | "polar" | "perturbed-ellipse"
@@ -130,6 +132,11 @@ class Scenario:
     Attributes
     ----------
     name, description, solver : str
+    figure : str
+        The paper's label of the figure (or section) the scenario reproduces, or "".
+    paper_solvers : list of str
+        The solvers the paper used for it (default: ``[solver]``); ``python -m
+        phasetumour paper`` runs each of them.
     model : dict
         Floats ``Q``, ``alpha``, ``beta``, ``gamma`` (gamma filled in).
     initial : dict
@@ -157,6 +164,8 @@ class Scenario:
     text: str
     path: str | None = None
     parametric: ParametricConfig | None = None
+    figure: str = ""
+    paper_solvers: tuple = ()
 
 
 # ------------------------------------------------------------------------ converters
@@ -276,6 +285,14 @@ _TOP = {
         _checked(_string, lambda s: "\n" not in s and "\r" not in s, "be a single line")
     ),
     "solver": _Field(_one_of(SOLVERS), "phase-field"),
+    "figure": _Field(
+        _checked(_string, lambda s: "\n" not in s and "\r" not in s, "be a single line"), ""
+    ),
+    "paper_solvers": _Field(
+        _checked(_list_of(_one_of(SOLVERS), "solver names", min_length=1),
+                 lambda v: len(set(v)) == len(v), "not repeat a solver"),
+        lambda clean: [clean["solver"]],
+    ),
 }
 
 
@@ -494,7 +511,15 @@ def _check_fits(doc: dict) -> None:
         )
 
 
-_CHECKS = (_check_order, _check_curvature, _check_dt, _check_circles, _check_fits)
+def _check_paper_solvers(doc: dict) -> None:
+    for solver in doc["paper_solvers"]:
+        if doc[_SOLVER_TABLES[solver]] is None:
+            raise _error("paper_solvers", f"lists {solver!r} but the file has no "
+                         f"[{_SOLVER_TABLES[solver]}] table")
+
+
+_CHECKS = (_check_order, _check_curvature, _check_dt, _check_circles, _check_fits,
+           _check_paper_solvers)
 
 
 def _validate(doc: dict) -> dict:
@@ -613,6 +638,8 @@ def loads_scenario(
         path=path,
         parametric=(ParametricConfig(**clean["parametric"])
                     if clean["parametric"] is not None else None),
+        figure=clean["figure"],
+        paper_solvers=tuple(clean["paper_solvers"]),
     )
 
 

@@ -1,0 +1,197 @@
+"""The gallery of ``python -m phasetumour paper``: one PNG per paper figure and an index.
+
+Layouts follow the paper's figures:
+
+- radial figures (``f:radial``, ``f:radial2``): a column per parameter set, the radius
+  against time above (parametric red, phase field black, the consistent-coupling twin
+  grey, the exact solution as blue dots) and u along a ray at the last time below;
+- shape figures: a row of pressure panels per scenario and solver at four common times,
+  and where both solvers ran, a last row with the phase field in red and blue and the
+  parametric polygon over it (the paper's bottom row).
+"""
+
+import html
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..io import read_run
+from ..model import Model, radial_pressure, radial_radius
+from . import panels
+from .compare import matching_times
+from .figures import box_of, save
+
+RADIAL = ("f:radial", "f:radial2")
+COLOURS = {"parametric": "tab:red", "phase-field": "k"}
+
+
+def _ray(snapshot):
+    """Pressure along the positive x axis: (r, u) from the cells next to the ray."""
+    s = snapshot
+    if panels.is_phase_field(s):
+        keep = (s["y"] > 0) & (s["y"] < s["h"]) & (s["x"] > 0) & (s["phi"] >= 0)
+    else:
+        keep = (np.abs(s["y"]) < s["h"]) & (s["x"] > 0) & (s["fraction"] >= 0.5)
+    r = np.hypot(s["x"][keep], s["y"][keep])
+    order = np.argsort(r)
+    return r[order], s["u"][keep][order]
+
+
+def radial_figure(entries):
+    """``entries``: list of (title, [RunFile, ...]) per parameter set."""
+    n = len(entries)
+    fig, axes = plt.subplots(2, n, figsize=(3.2 * n, 6), squeeze=False, constrained_layout=True)
+    for k, (title, runs) in enumerate(entries):
+        ax_r, ax_u = axes[0, k], axes[1, k]
+        for run in runs:
+            twin = run.scenario.name.endswith("-consistent")
+            style = dict(color="0.55", ls="--") if twin else dict(color=COLOURS[run.solver])
+            label = "phase field, consistent" if twin else run.solver
+            ax_r.plot(run.history["t"], run.history["radius"], label=label, **style)
+            last = run.snapshots[-1]
+            r, u = _ray(last)
+            ax_u.plot(r, u, label=label, **style)
+        sc = runs[0].scenario
+        model, t = Model(**sc.model), runs[0].history["t"]
+        marks = np.linspace(t[0], t[-1], 11)
+        ax_r.plot(marks, radial_radius(marks, sc.initial["radius"], model), "o", ms=3,
+                  color="tab:blue", label="exact")
+        t_last = runs[0].snapshots[-1].t
+        R = float(radial_radius(t_last, sc.initial["radius"], model))
+        rr = np.linspace(0, R, 9)
+        ax_u.plot(rr, radial_pressure(rr, R, model), "o", ms=3, color="tab:blue",
+                  label="exact")
+        ax_r.set_title(title, fontsize=9)
+        ax_r.set_xlabel("t")
+        ax_r.set_ylabel("R")
+        ax_u.set_xlabel("r")
+        ax_u.set_ylabel(f"u at t = {t_last:g}")
+        for ax in (ax_r, ax_u):
+            ax.grid(True, alpha=0.3)
+            ax.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=7)
+    return fig
+
+
+def shape_figure(rows, times_count=4):
+    """``rows``: list of (title, RunFile); an overlay row is added for each scenario that
+    ran with both solvers."""
+    by_scenario = defaultdict(dict)
+    for _, run in rows:
+        by_scenario[run.scenario.name][run.solver] = run
+    overlays = [(name, pair) for name, pair in by_scenario.items() if len(pair) == 2]
+    n_rows = len(rows) + len(overlays)
+    times_of = {}
+    for name, pair in by_scenario.items():
+        runs = list(pair.values())
+        common = [s.t for s in runs[0].snapshots]
+        for other in runs[1:]:
+            common = matching_times(runs[0], other) or common
+        picks = np.unique(np.linspace(0, len(common) - 1, min(times_count, len(common)))
+                          .astype(int))
+        times_of[name] = [common[k] for k in picks]
+    n_cols = max(len(t) for t in times_of.values())
+    fig, axes = plt.subplots(n_rows, n_cols, figsize=(2.5 * n_cols + 0.9, 2.5 * n_rows),
+                             squeeze=False, constrained_layout=True)
+    for ax in axes.flat:
+        ax.set_axis_off()
+    frame = {}
+    for name, pair in by_scenario.items():
+        snaps = [s for run in pair.values() for s in run.nearest(times_of[name])]
+        boxes = [box_of(run) for run in pair.values() if box_of(run)]
+        frame[name] = (panels.limits(snaps, max(boxes) if boxes else None),
+                       panels.u_range(snaps))
+    for row, (title, run) in enumerate(rows):
+        snaps = run.nearest(times_of[run.scenario.name])
+        box = box_of(run)
+        (xlim, ylim), (vmin, vmax) = frame[run.scenario.name]
+        for col, snap in enumerate(snaps):
+            ax = axes[row, col]
+            ax.set_axis_on()
+            image = panels.draw_u(ax, snap, box, vmin, vmax)
+            panels.finish_axis(ax, xlim, ylim, f"t = {snap.t:g}")
+        axes[row, 0].set_ylabel(title, fontsize=8)
+        fig.colorbar(image, ax=list(axes[row, :len(snaps)]), shrink=0.85, label="u")
+    for k, (name, pair) in enumerate(overlays):
+        row = len(rows) + k
+        pf, pm = pair["phase-field"], pair["parametric"]
+        sp, sm = pf.nearest(times_of[name]), pm.nearest(times_of[name])
+        box = box_of(pf)
+        (xlim, ylim), _ = frame[name]
+        for col, (a, b) in enumerate(zip(sp, sm)):
+            ax = axes[row, col]
+            ax.set_axis_on()
+            image = panels.draw_phi(ax, a, box)
+            panels.draw_interface(ax, b, None, color="white", lw=1.0)
+            panels.finish_axis(ax, xlim, ylim, f"t = {a.t:g}")
+        axes[row, 0].set_ylabel(f"{name}\nphi, polygon (white)", fontsize=8)
+        fig.colorbar(image, ax=list(axes[row, :len(sp)]), shrink=0.85, label="phi")
+    return fig
+
+
+def figure_png(label, runs, out):
+    """Draw the figure ``label`` from its runs into ``out``; returns the PNG path."""
+    if label in RADIAL:
+        groups = defaultdict(list)
+        for run in runs:
+            groups[run.scenario.name.removesuffix("-consistent")].append(run)
+        entries = [(name, group) for name, group in groups.items()]
+        fig = radial_figure(entries)
+    else:
+        fig = shape_figure([(f"{run.scenario.name} ({run.solver})", run) for run in runs])
+    fig.suptitle(label, fontsize=11)
+    slug = "".join(c if c.isalnum() or c in "-_" else "_" for c in label)
+    return save(fig, Path(out) / f"{slug}.png", dpi=90)
+
+
+def _parameters(scenario):
+    m = scenario.model
+    return (f"Q = {m['Q']:g}, &alpha; = {m['alpha']:g}, &beta; = {m['beta']:g}, "
+            f"&gamma; = {m['gamma']:g}; initial {html.escape(scenario.initial['shape'])}")
+
+
+def write_index(out, figures, quick):
+    """``figures``: list of (label, png path, [PaperRun, ...]). Writes out/index.html."""
+    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>phasetumour: the "
+             "paper's simulations</title><style>body{font-family:sans-serif;max-width:80em;"
+             "margin:auto} img{max-width:100%} td,th{padding:2px 8px;text-align:left}"
+             "</style></head><body>",
+             "<h1>Eyles, King &amp; Styles: the numerical results, rerun</h1>",
+             f"<p>{'Quick (coarse) settings.' if quick else 'Full settings.'} Made by "
+             f"<code>python -m phasetumour paper{' --quick' if quick else ''}</code>.</p>"]
+    for label, png, items in figures:
+        parts.append(f"<h2>{html.escape(label)}</h2><img src='{Path(png).name}' "
+                     f"alt='{html.escape(label)}'>")
+        parts.append("<table><tr><th>scenario</th><th>solver</th><th>parameters</th>"
+                     "<th>steps</th><th>time</th><th>ended</th></tr>")
+        for item in items:
+            sc = item.scenario
+            parts.append(f"<tr><td title='{html.escape(sc.description)}'>"
+                         f"{html.escape(sc.name)}</td><td>{item.solver}</td>"
+                         f"<td>{_parameters(sc)}</td><td>{item.steps}</td>"
+                         f"<td>{item.seconds:.0f} s</td><td>{html.escape(item.reason)}</td></tr>")
+        parts.append("</table>")
+    parts.append("</body></html>")
+    path = Path(out) / "index.html"
+    path.write_text("\n".join(parts), encoding="utf-8")
+    return path
+
+
+def draw_gallery(items, out, quick, log=print):
+    """One PNG per figure label from the finished runs, then the index."""
+    by_label = defaultdict(list)
+    for item in items:
+        if item.path.is_file():
+            by_label[item.scenario.figure].append(item)
+    figures = []
+    for label, group in by_label.items():
+        runs = [read_run(item.path) for item in group]
+        runs = [r for r in runs if r.snapshots]
+        if not runs:
+            continue
+        png = figure_png(label, runs, out)
+        log(f"wrote {png}")
+        figures.append((label, png, group))
+    return write_index(out, figures, quick)

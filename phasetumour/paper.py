@@ -1,0 +1,147 @@
+r"""``python -m phasetumour paper [--quick]``: every simulation of the paper, and a gallery.
+
+Every scenario in runs/ with a ``figure`` label is run once with each solver it lists in
+``paper_solvers`` (DIR/runs/<name>-<solver>.h5), then :mod:`phasetumour.graphics.gallery`
+draws one PNG per figure and writes DIR/index.html.
+
+``--quick`` runs the same scenarios on the coarse settings the tests use, so that the
+whole gallery takes minutes; the pictures then show the start of each run only:
+
+=====================  ==============================================================
+output                 t_end capped at 1, four snapshots
+phase field            epsilon >= min(0.1, alpha/2), h_fine = epsilon/3, h_interior >= 0.125,
+                       h_coarse >= 0.5, dt = min(max(dt, 2e-3), epsilon^2/(4 b))
+parametric             dt = min(max(dt, 5e-3), 10 dt), vertices = max(N/2, min(N, 96)),
+                       h_bulk = min(max(h_bulk, 0.1), 2 h_bulk)
+=====================  ==============================================================
+
+A run that its solver stops (a tissue that vanishes, a front that would cross itself)
+keeps its file and appears in the gallery with how it ended.
+"""
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import SimulationError, UserError
+from .scenario import ScenarioError, load_scenario
+from .simulation import execute, prepare
+
+QUICK_T_END = 1.0
+
+
+@dataclass
+class PaperRun:
+    """One scenario run with one solver for the gallery."""
+
+    scenario: object
+    solver: str
+    path: Path
+    reason: str = ""
+    seconds: float = 0.0
+    steps: int = 0
+
+
+def quick_overrides(scenario, solver):
+    """The ``--set`` overrides of ``--quick`` for one scenario and solver (module table)."""
+    t_end = min(scenario.output.t_end, QUICK_T_END)
+    out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 4!r}"]
+    if solver == "phase-field":
+        pf = scenario.phase_field
+        # A coarser interface, but not wider than alpha / 2: the velocity u / alpha
+        # magnifies the diffuse-interface error in u (at alpha = 0.1, epsilon = 0.1 the
+        # ellipse-a0.1-b0.1 run had 2.8 times the parametric area at t = 1).
+        eps = max(pf.epsilon, min(0.1, scenario.model["alpha"] / 2))
+        b = scenario.model["beta"] + scenario.model["gamma"]
+        dt = max(pf.dt, 2e-3)
+        if b > 0:
+            dt = min(dt, 0.25 * eps**2 / b)
+        out += [f"phase_field.epsilon={eps!r}", f"phase_field.h_fine={eps / 3!r}",
+                f"phase_field.h_interior={max(pf.h_interior, 0.125)!r}",
+                f"phase_field.h_coarse={max(pf.h_coarse, 0.5)!r}", f"phase_field.dt={dt!r}"]
+    else:
+        p = scenario.parametric
+        out += [f"parametric.dt={min(max(p.dt, 5e-3), 10 * p.dt)!r}",
+                f"parametric.vertices={max(p.vertices // 2, min(p.vertices, 96))}",
+                f"parametric.h_bulk={min(max(p.h_bulk, 0.1), 2 * p.h_bulk)!r}"]
+    return out
+
+
+def collect(directory, only=None):
+    """The scenarios of ``directory`` that reproduce a paper figure, by file name.
+
+    Parameters
+    ----------
+    only : list of str, optional
+        Scenario names to keep (all when None); an unknown name is a :class:`UserError`.
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise UserError(f"{directory}: no such directory")
+    found = {}
+    for file in sorted(directory.glob("*.toml")):
+        try:
+            scenario = load_scenario(file)
+        except ScenarioError as exc:
+            raise UserError(str(exc)) from None
+        if scenario.figure:
+            found[scenario.name] = file
+    if only:
+        unknown = [name for name in only if name not in found]
+        if unknown:
+            raise UserError(f"--only {unknown[0]}: no paper scenario of that name in "
+                            f"{directory}")
+        found = {name: found[name] for name in only}
+    return found
+
+
+def plan(files, out, quick=False):
+    """The runs to make: one :class:`PaperRun` per scenario and listed solver."""
+    runs = []
+    for file in files.values():
+        base = load_scenario(file)
+        for solver in base.paper_solvers:
+            overrides = [f"solver={solver}"]
+            scenario = load_scenario(file, overrides=overrides)
+            if quick:
+                scenario = load_scenario(file, overrides=overrides
+                                         + quick_overrides(scenario, solver))
+            runs.append(PaperRun(scenario, solver, out / "runs" / f"{base.name}-{solver}.h5"))
+    return runs
+
+
+def run_all(runs, quiet=False, log=print):
+    """Run every planned run in turn, writing its file; returns the runs with how each
+    ended and how long it took."""
+    for k, item in enumerate(runs, 1):
+        log(f"[{k}/{len(runs)}] {item.scenario.name} ({item.solver}) -> {item.path}")
+        try:
+            job = prepare(item.scenario)
+        except (ValueError, SimulationError) as exc:
+            item.reason = f"refused: {exc}"
+            continue
+        start = time.perf_counter()
+        state, item.reason = execute(job, item.path, quiet=quiet)
+        item.seconds, item.steps = time.perf_counter() - start, state.step
+        if item.reason == "interrupted":
+            raise KeyboardInterrupt
+    return runs
+
+
+def main(args, runs_directory):
+    """The ``paper`` command: run, draw, index. Returns the exit status."""
+    from .graphics.gallery import draw_gallery
+
+    out = Path(args.out)
+    try:
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UserError(f"--out {out}: cannot create directory ({exc.strerror})") from None
+    files = collect(runs_directory, args.only)
+    items = run_all(plan(files, out, args.quick), quiet=args.quiet)
+    index = draw_gallery(items, out, args.quick)
+    total = sum(item.seconds for item in items)
+    stopped = [item for item in items if item.reason != "done"]
+    print(f"wrote {index}: {len(items)} runs in {total:.0f} s"
+          + (f", {len(stopped)} stopped early (see the index)" if stopped else ""))
+    return 0
