@@ -1,0 +1,59 @@
+"""``python -m phasetumour paper --quick`` on a subset: the runs, one PNG per figure with the
+layout's size, and an index that links them with their parameters."""
+
+import re
+from pathlib import Path
+
+from PIL import Image
+
+from phasetumour.cli import main
+from phasetumour.paper import collect, plan, quick_overrides
+from phasetumour.scenario import load_scenario
+
+RUNS = Path(__file__).resolve().parent.parent / "runs"
+
+
+def test_every_paper_scenario_has_a_figure_and_quick_settings_within_bounds(tmp_path):
+    files = collect(RUNS)
+    figures = {load_scenario(f).figure for f in files.values()}
+    for label in ("f:radial", "f:radial2", "f:stab", "image_a01b10_new", "image_a10b01_new",
+                  "image_a01b01_new", "image_a01b01_thin_film_new", "image_a10b01_old",
+                  "image_a10b01_col_old", "image_a01b01_old", "image_a01b01_nonsym_old",
+                  "image_small_gam_old"):
+        assert label in figures
+    for item in plan(files, tmp_path, quick=True):
+        sc = item.scenario
+        assert sc.solver == item.solver
+        assert sc.output.t_end <= 1.0
+        if item.solver == "phase-field":
+            b = sc.model["beta"] + sc.model["gamma"]
+            assert sc.phase_field.dt < sc.phase_field.epsilon**2 / b
+
+
+def test_quick_overrides_coarsen_but_keep_the_interface_narrower_than_alpha():
+    sc = load_scenario(RUNS / "ellipse-a0.1-b0.1.toml")
+    quick = dict(o.split("=", 1) for o in quick_overrides(sc, "phase-field"))
+    assert float(quick["phase_field.epsilon"]) == 0.05  # alpha / 2, not 0.1
+
+
+def test_paper_quick_writes_gallery(tmp_path, capsys):
+    out = tmp_path / "gallery"
+    assert main(["paper", "--quick", "--out", str(out), "--only", "radial-a1-g1",
+                 "ellipse-a0.1-b1", "--quiet"]) == 0
+    assert "3 runs" in capsys.readouterr().out
+    assert sorted(p.name for p in (out / "runs").iterdir()) == [
+        "ellipse-a0.1-b1-parametric.h5", "radial-a1-g1-parametric.h5",
+        "radial-a1-g1-phase-field.h5"]
+    with Image.open(out / "f_radial2.png") as im:
+        assert im.size == (288, 540)  # one column of 3.2 x 6 inches at 90 dpi
+    with Image.open(out / "image_a01b10_new.png") as im:
+        assert im.size == (981, 225)  # one row of four panels
+    index = (out / "index.html").read_text()
+    assert set(re.findall(r"src='([^']+)'", index)) == {"f_radial2.png", "image_a01b10_new.png"}
+    assert "&alpha; = 0.1, &beta; = 1" in index and "done" in index
+
+
+def test_paper_refuses_an_unknown_scenario(tmp_path, capsys):
+    assert main(["paper", "--quick", "--out", str(tmp_path), "--only", "nope"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--only nope" in err
