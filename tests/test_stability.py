@@ -14,10 +14,12 @@ dt     vertices  h_bulk   alpha = 0.65     alpha = 0.68
 0.025  64        0.2      +0.00906         -0.00512
 0.05   128       0.1      +0.00766         -0.00466
 0.1    128       0.1      +0.00742 (t<20)  -0.00456 (t<20)
+0.05   256       0.05     +0.00788         -0.00522
 =====  ========  =======  ===============  ===============
 
 so dt = 0.1 changes the rate by under 5e-4 against dt = 0.05 (the step is implicit in
-the curvature), and the remaining error, about 1.4e-3 at alpha = 0.68, is spatial.
+the curvature), and the remaining error at alpha = 0.68 is spatial: 1.3e-3 with 128
+vertices and h_bulk = 0.1, 7e-4 with 256 and 0.05.
 """
 
 import numpy as np
