@@ -119,7 +119,7 @@ def _radial_comparison(text, history):
 
 def cmd_converge(args):
     from .converge import format_table, study
-    from .plots import convergence_plot
+    from .graphics.figures import convergence_plot
     from .errors import SimulationError
     from .scenario import ScenarioError
 
