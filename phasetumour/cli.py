@@ -29,7 +29,8 @@ def _runs_directory():
     return here if here.is_dir() else Path(__file__).resolve().parent.parent / "runs"
 
 
-def _output_path(directory, name):
+def output_directory(directory):
+    """``directory``, created if need be, or a :class:`UserError` naming ``--out``."""
     out = Path(directory)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -37,7 +38,11 @@ def _output_path(directory, name):
         raise UserError(f"--out {directory}: cannot create directory ({exc.strerror})") from None
     if not os.access(out, os.W_OK | os.X_OK):
         raise UserError(f"--out {directory}: directory is not writable")
-    return out / f"{name}.h5"
+    return out
+
+
+def _output_path(directory, name):
+    return output_directory(directory) / f"{name}.h5"
 
 
 def cmd_run(args):

@@ -132,11 +132,10 @@ def main(args, runs_directory):
     """The ``paper`` command: run, draw, index. Returns the exit status."""
     from .graphics.gallery import draw_gallery
 
-    out = Path(args.out)
-    try:
-        (out / "runs").mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"--out {out}: cannot create directory ({exc.strerror})") from None
+    from .cli import output_directory
+
+    out = output_directory(args.out)
+    output_directory(out / "runs")
     files = collect(runs_directory, args.only)
     items = run_all(plan(files, out, args.quick), quiet=args.quiet)
     index = draw_gallery(items, out, args.quick)

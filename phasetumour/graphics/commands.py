@@ -5,11 +5,11 @@ user can fix (a missing or foreign file, a time outside the run, an unwritable d
 and prints the paths it wrote.
 """
 
-import os
 from pathlib import Path
 
 from tqdm import tqdm
 
+from ..cli import output_directory
 from ..errors import UserError
 from ..io import read_run
 
@@ -28,14 +28,8 @@ def load(path):
 
 
 def out_directory(directory, default):
-    out = Path(directory) if directory else Path(default).parent
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"--out {out}: cannot create directory ({exc.strerror})") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise UserError(f"--out {out}: directory is not writable")
-    return out
+    """``--out``, or the directory of the file ``default`` when it is not given."""
+    return output_directory(directory if directory else Path(default).parent)
 
 
 def check_times(run, times):
