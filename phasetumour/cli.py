@@ -237,6 +237,8 @@ def build_parser():
     paper.add_argument("--out", default="gallery", help="output directory (default gallery/)")
     paper.add_argument("--only", nargs="+", metavar="NAME", help="only these scenarios")
     paper.add_argument("--runs", help="directory of scenario files (default runs/)")
+    paper.add_argument("--rerun", action="store_true",
+                       help="run again even where DIR/runs holds a finished identical run")
     paper.add_argument("--quiet", action="store_true", help="no progress bars")
     paper.set_defaults(func=cmd_paper)
     return parser

@@ -1,6 +1,7 @@
 """HDF5 run files: the layout every solver writes and every reader relies on.
 
-Root attributes ``scenario`` (the TOML text as run), ``solver``, ``version``; group
+Root attributes ``scenario`` (the TOML text as run), ``solver``, ``version``, and at the
+end ``ended`` (why the run stopped) and ``wall_seconds``; group
 ``history`` of 1-D float datasets extended every step; groups ``snapshots/000000``, ...
 each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
 """
@@ -28,7 +29,7 @@ class RunWriter:
         self.snapshots = self.file.create_group("snapshots")
         self.flush_seconds = flush_seconds
         self._rows = []
-        self._last_flush = time.monotonic()
+        self._last_flush = self._opened = time.monotonic()
 
     def append_history(self, row):
         """Add one row (a mapping of names to floats). Rows are buffered and written in
@@ -67,8 +68,10 @@ class RunWriter:
         self._last_flush = time.monotonic()
 
     def close(self, **attrs):
-        """Record final attributes (such as how the run ended) and close."""
+        """Record final attributes (such as how the run ended) and the wall time since
+        the file was opened (``wall_seconds``), and close."""
         self._write_rows()
+        attrs.setdefault("wall_seconds", time.monotonic() - self._opened)
         for key, value in attrs.items():
             self.file.attrs[key] = value
         self.file.close()

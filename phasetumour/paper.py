@@ -16,7 +16,9 @@ parametric             dt = min(max(dt, 5e-3), 10 dt), vertices = max(N/2, min(N
 =====================  ==============================================================
 
 A run that its solver stops (a tissue that vanishes, a front that would cross itself)
-keeps its file and appears in the gallery with how it ended.
+keeps its file and appears in the gallery with how it ended. A run file that already
+finished with the same scenario text (the same settings) is reused, not run again, so an
+interrupted gallery resumes where it stopped; ``--rerun`` runs everything afresh.
 """
 
 import time
@@ -110,10 +112,31 @@ def plan(files, out, quick=False):
     return runs
 
 
-def run_all(runs, quiet=False, log=print):
+def finished(path, scenario):
+    """``(steps, wall seconds)`` of ``path`` if it is a run of exactly ``scenario`` that
+    ran to its end, else None."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            if (str(f.attrs.get("scenario")) == scenario.text
+                    and str(f.attrs.get("ended")) == "done"):
+                return f["history/t"].shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0))
+    except OSError:
+        pass
+    return None
+
+
+def run_all(runs, quiet=False, log=print, rerun=False):
     """Run every planned run in turn, writing its file; returns the runs with how each
-    ended and how long it took."""
+    ended and how long it took (a finished identical run is reused unless ``rerun``)."""
     for k, item in enumerate(runs, 1):
+        previous = None if rerun else finished(item.path, item.scenario)
+        if previous is not None:
+            item.reason = "done (reused)"
+            item.steps, item.seconds = previous
+            log(f"[{k}/{len(runs)}] {item.scenario.name} ({item.solver}): reusing {item.path}")
+            continue
         log(f"[{k}/{len(runs)}] {item.scenario.name} ({item.solver}) -> {item.path}")
         try:
             job = prepare(item.scenario)
@@ -137,10 +160,10 @@ def main(args, runs_directory):
     out = output_directory(args.out)
     output_directory(out / "runs")
     files = collect(runs_directory, args.only)
-    items = run_all(plan(files, out, args.quick), quiet=args.quiet)
+    items = run_all(plan(files, out, args.quick), quiet=args.quiet, rerun=args.rerun)
     index = draw_gallery(items, out, args.quick)
     total = sum(item.seconds for item in items)
-    stopped = [item for item in items if item.reason != "done"]
+    stopped = [item for item in items if not item.reason.startswith("done")]
     print(f"wrote {index}: {len(items)} runs in {total:.0f} s"
           + (f", {len(stopped)} stopped early (see the index)" if stopped else ""))
     return 0

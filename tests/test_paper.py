@@ -57,3 +57,22 @@ def test_paper_refuses_an_unknown_scenario(tmp_path, capsys):
     assert main(["paper", "--quick", "--out", str(tmp_path), "--only", "nope"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--only nope" in err
+
+
+def test_paper_reuses_a_finished_identical_run(tmp_path, capsys):
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    text = (RUNS / "ellipse-a0.1-b1.toml").read_text().replace("t_end = 12.6", "t_end = 0.05")
+    (runs / "ellipse-a0.1-b1.toml").write_text(text)
+    out = tmp_path / "gallery"
+    argv = ["paper", "--quick", "--runs", str(runs), "--out", str(out), "--quiet"]
+    assert main(argv) == 0
+    run_file = out / "runs" / "ellipse-a0.1-b1-parametric.h5"
+    stamp = run_file.stat().st_mtime_ns
+    capsys.readouterr()
+    assert main(argv) == 0
+    assert "reusing" in capsys.readouterr().out
+    assert run_file.stat().st_mtime_ns == stamp
+    assert "done (reused)" in (out / "index.html").read_text()
+    assert main(argv + ["--rerun"]) == 0
+    assert run_file.stat().st_mtime_ns != stamp
