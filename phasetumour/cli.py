@@ -239,6 +239,9 @@ def build_parser():
     paper.add_argument("--runs", help="directory of scenario files (default runs/)")
     paper.add_argument("--rerun", action="store_true",
                        help="run again even where DIR/runs holds a finished identical run")
+    paper.add_argument("--estimate", action="store_true",
+                       help="only time the first steps of each run and print how long the "
+                            "gallery would take")
     paper.add_argument("--quiet", action="store_true", help="no progress bars")
     paper.set_defaults(func=cmd_paper)
     return parser

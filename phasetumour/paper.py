@@ -151,9 +151,36 @@ def run_all(runs, quiet=False, log=print, rerun=False):
     return runs
 
 
+def estimate(runs, steps=10, log=print):
+    """Time the first ``steps`` steps of each planned run (files are not written).
+
+    Returns rows ``(PaperRun, seconds per step, steps to t_end, estimated seconds)``. The
+    estimate holds for the initial shape: a tissue that grows costs more per step later.
+    """
+    from .timeloop import run
+
+    rows = []
+    for item in runs:
+        job = prepare(item.scenario)
+        dt = job.stepper.dt
+        start = time.perf_counter()
+        state, _ = run(job.stepper, steps * dt, [], state=job.state)
+        per_step = (time.perf_counter() - start) / max(state.step, 1)
+        total = int(round(item.scenario.output.t_end / dt))
+        rows.append((item, per_step, total, per_step * total))
+        log(f"{item.scenario.name:<30} {item.solver:<12} {1e3 * per_step:8.1f} ms/step "
+            f"x {total:>7d} steps = {per_step * total / 60:7.1f} min")
+    log(f"total at the initial shapes: {sum(r[3] for r in rows) / 3600:.1f} h")
+    return rows
+
+
 def main(args, runs_directory):
     """The ``paper`` command: run, draw, index. Returns the exit status."""
     from .graphics.gallery import draw_gallery
+
+    if args.estimate:
+        estimate(plan(collect(runs_directory, args.only), Path(args.out), args.quick))
+        return 0
 
     from .cli import output_directory
 

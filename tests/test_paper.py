@@ -76,3 +76,12 @@ def test_paper_reuses_a_finished_identical_run(tmp_path, capsys):
     assert "done (reused)" in (out / "index.html").read_text()
     assert main(argv + ["--rerun"]) == 0
     assert run_file.stat().st_mtime_ns != stamp
+
+
+def test_paper_estimate_times_the_first_steps_and_writes_no_run(tmp_path, capsys):
+    out = tmp_path / "gallery"
+    assert main(["paper", "--estimate", "--out", str(out), "--only", "ellipse-a0.1-b1"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert re.search(r"ellipse-a0.1-b1 +parametric +[\d.]+ ms/step x +12600 steps", lines[0])
+    assert lines[-1].startswith("total at the initial shapes")
+    assert not (out / "runs").exists() or not list((out / "runs").iterdir())
