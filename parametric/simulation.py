@@ -35,6 +35,11 @@ from . import bulk, curve, front, spacing
 TIMED = ("geometry", "assembly", "solve", "reconstruction", "front", "spacing")
 
 
+#: A polygon with less area than this many bulk cells is treated as vanished: its
+#: pressure is no longer resolved (and below one cell there is none at all).
+MIN_CELLS = 4
+
+
 @dataclass
 class FrontState:
     """Polygon, curvature data and pressure at time ``t`` after ``step`` steps."""
@@ -103,6 +108,11 @@ class ParametricStepper:
             raise SimulationError(
                 f"the front would cross itself at t = {t:g}; a polygon cannot follow a "
                 "change of topology: use solver = \"phase-field\"")
+        area = curve.area(X_new)
+        if area < MIN_CELLS * self.config.h_bulk**2:
+            raise SimulationError(
+                f"the tissue has shrunk to area {area:.3g} at t = {t:g}, fewer than "
+                f"{MIN_CELLS} cells of the bulk grid (h_bulk = {self.config.h_bulk:g})")
         solution = self._solve(X_new, kappa)
         state.t, state.step, state.X, state.kappa = t, state.step + 1, X_new, kappa
         state.u, state.solution = solution.vertex_u, solution

@@ -170,3 +170,18 @@ def test_non_convex_front_keeps_its_spacing_band_and_its_mass_balance():
     print(f"mass residual: mean {residual.mean() / rhs.mean():.2e}, "
           f"max {residual.max() / rhs.mean():.2e}")
     assert residual.mean() < 0.01 * rhs.mean()
+
+
+def test_shrinking_tissue_stops_cleanly_when_it_is_below_the_grid(tmp_path, capsys):
+    """alpha = 0.1, gamma = 1, beta = 0: the ellipse shrinks to a point (R' < 0 always)."""
+    status = main(["run", str(RUNS / "ellipse-a0.1-g1.toml"), "--solver", "parametric",
+                   "--set", "parametric.dt=0.005", "--set", "parametric.h_bulk=0.1",
+                   "--out", str(tmp_path), "--quiet"])
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "the tissue has shrunk to area" in err and "h_bulk = 0.1" in err
+    with h5py.File(tmp_path / "ellipse-a0.1-g1.h5", "r") as f:
+        assert f.attrs["ended"].startswith("error: the tissue has shrunk")
+        area = f["history/area"][()]
+        assert area[-1] >= 4 * 0.1**2 and np.all(np.diff(area) < 0)
+
