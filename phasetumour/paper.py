@@ -144,7 +144,12 @@ def run_all(runs, quiet=False, log=print, rerun=False):
             item.reason = f"refused: {exc}"
             continue
         start = time.perf_counter()
-        state, item.reason = execute(job, item.path, quiet=quiet)
+        try:
+            state, item.reason = execute(job, item.path, quiet=quiet)
+        except Exception as exc:  # a bug in one run must not cost the other runs
+            item.reason = f"crashed: {type(exc).__name__}: {exc}"
+            log(f"    {item.reason}")
+            continue
         item.seconds, item.steps = time.perf_counter() - start, state.step
         if item.reason == "interrupted":
             raise KeyboardInterrupt

@@ -22,7 +22,11 @@ def run(stepper, t_end, trackers=(), state=None):
     -------
     state : the final state
     reason : str
-        ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message>"``.
+        ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message>"`` (a
+        ``RuntimeError``, such as :class:`~phasetumour.errors.SimulationError`).
+
+    Any other exception is a bug: the trackers still finish (with the reason
+    ``"crashed: <type>: <message>"``, so a run file says so) and the exception propagates.
     """
     if state is None:
         state = stepper.initial_state()
@@ -39,6 +43,9 @@ def run(stepper, t_end, trackers=(), state=None):
         reason = "interrupted"
     except RuntimeError as exc:
         reason = f"error: {exc}"
+    except Exception as exc:
+        reason = f"crashed: {type(exc).__name__}: {exc}"
+        raise
     finally:
         for tracker in trackers:
             tracker.finish(state, reason)

@@ -481,3 +481,18 @@ def test_list_runs(capsys, argv):
         assert any(name in line and description in line for line in lines), \
             f"{name} with its description not listed:\n{out}"
     assert len(lines) == len(_expected_listing())
+
+
+def test_a_crash_inside_a_run_is_recorded_in_the_file(tmp_path, monkeypatch):
+    """A bug (not a solver stop) propagates, but the file is closed and says so."""
+    from phasetumour.stepper import PhaseFieldStepper
+
+    def broken(self, state):
+        raise IndexError("index 0 is out of bounds")
+
+    monkeypatch.setattr(PhaseFieldStepper, "step", broken)
+    with pytest.raises(IndexError):
+        main(["run", str(SOURCE), "--out", str(tmp_path), *TINY])
+    with h5py.File(tmp_path / f"{NAME}.h5", "r") as f:
+        assert f.attrs["ended"] == "crashed: IndexError: index 0 is out of bounds"
+        assert f["history/t"].shape == (1,)
