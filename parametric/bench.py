@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from phasetumour.errors import SimulationError
 from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
 from phasetumour.timeloop import run
@@ -46,7 +47,8 @@ def measure(scenario, quiet=False):
     bar = ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet)
     state, reason = run(stepper, scenario.output.t_end, [clock, bar], state=job.state)
     if reason != "done":
-        raise RuntimeError(f"benchmark run ended early: {reason}")
+        raise SimulationError(f"{scenario.name}: the benchmark run ended early at "
+                              f"t = {state.t:g}: {reason}")
     return {"t_end": state.t, "steps": state.step, "h_bulk": scenario.parametric.h_bulk,
             "vertices": int(clock.median("vertices")), "final_vertices": len(state.X),
             "cells": int(clock.median("cells")), "final_cells": int(state.solution.x.size),

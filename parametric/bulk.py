@@ -296,7 +296,7 @@ def solve(vertices, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=500)
     h = default_h(v) if h is None else float(h)
     t0 = time.perf_counter()
     geom = cut_cells(v, h)
-    if geom.n_cells == 0:
+    if geom.n_cells == 0:  # only for a polygon of (numerically) zero area
         raise ValueError(f"the polygon meets no cell of size h = {h:g} with positive area")
     t1 = time.perf_counter()
     A, b = assemble(geom, alpha, g, f)

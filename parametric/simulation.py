@@ -36,7 +36,7 @@ TIMED = ("geometry", "assembly", "solve", "reconstruction", "front", "spacing")
 
 
 #: A polygon with less area than this many bulk cells is treated as vanished: its
-#: pressure is no longer resolved (and below one cell there is none at all).
+#: pressure is no longer resolved by the cut-cell grid.
 MIN_CELLS = 4
 
 

@@ -9,6 +9,7 @@ Timings are only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
 import json
 from pathlib import Path
 
+from .errors import SimulationError
 from .model import Model, radial_radius
 from .scenario import load_scenario
 from .simulation import prepare
@@ -26,7 +27,8 @@ def measure(scenario, quiet=False):
     bar = ProgressTracker(scenario.output.t_end, job.stepper.dt, enabled=not quiet)
     state, reason = run(job.stepper, scenario.output.t_end, [clock, bar], state=job.state)
     if reason != "done":
-        raise RuntimeError(f"benchmark run ended early: {reason}")
+        raise SimulationError(f"{scenario.name}: the benchmark run ended early at "
+                              f"t = {state.t:g}: {reason}")
     model = Model(**scenario.model)
     exact = radial_radius(state.t, scenario.initial["radius"], model)
     radius = job.stepper.diagnostics(state)["radius"]

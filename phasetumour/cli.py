@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import UserError
+from .outputs import output_directory
 
 EXIT_USER_ERROR = 2
 
@@ -27,18 +28,6 @@ class _Parser(argparse.ArgumentParser):
 def _runs_directory():
     here = Path.cwd() / "runs"
     return here if here.is_dir() else Path(__file__).resolve().parent.parent / "runs"
-
-
-def output_directory(directory):
-    """``directory``, created if need be, or a :class:`UserError` naming ``--out``."""
-    out = Path(directory)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UserError(f"--out {directory}: cannot create directory ({exc.strerror})") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise UserError(f"--out {directory}: directory is not writable")
-    return out
 
 
 def _output_path(directory, name):
@@ -150,11 +139,17 @@ def cmd_converge(args):
 def cmd_bench(args):
     if args.t_end is not None and not args.t_end > 0:
         raise UserError(f"bench: --t-end must be positive, got {args.t_end:g}")
+    from .errors import SimulationError
+
     if args.solver == "parametric":
         from parametric.bench import main as bench_main
     else:
         from .bench import main as bench_main
-    return bench_main(json_output=args.json, t_end=args.t_end, quiet=args.quiet)
+    try:
+        return bench_main(json_output=args.json, t_end=args.t_end, quiet=args.quiet)
+    except SimulationError as exc:
+        print(f"phasetumour: bench: {exc}", file=sys.stderr)
+        return 1
 
 
 def build_parser():

@@ -89,13 +89,6 @@ def read_scenario_text(path):
         return str(f.attrs["scenario"])
 
 
-def read_snapshots(path):
-    """All snapshots as a list of ``(t, {name: array})``, in order."""
-    with h5py.File(path, "r") as f:
-        return [(float(g.attrs["t"]), {k: g[k][()] for k in g})
-                for _, g in sorted(f["snapshots"].items())]
-
-
 def summary(path):
     """A few lines describing a run file, for ``python -m phasetumour show``."""
     lines = []

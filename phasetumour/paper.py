@@ -8,7 +8,7 @@ draws one PNG per figure and writes DIR/index.html.
 whole gallery takes minutes; the pictures then show the start of each run only:
 
 =====================  ==============================================================
-output                 t_end capped at 1, four snapshots
+output                 t_end capped at 1, four snapshots (t_end / 3 apart)
 phase field            epsilon >= min(0.1, alpha/2), h_fine = epsilon/3, h_interior >= 0.125,
                        h_coarse >= 0.5, dt = min(max(dt, 2e-3), epsilon^2/(4 b))
 parametric             dt = min(max(dt, 5e-3), 10 dt), vertices = max(N/2, min(N, 96)),
@@ -21,6 +21,7 @@ finished with the same scenario text (the same settings) is reused, not run agai
 interrupted gallery resumes where it stopped; ``--rerun`` runs everything afresh.
 """
 
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,7 +48,7 @@ class PaperRun:
 def quick_overrides(scenario, solver):
     """The ``--set`` overrides of ``--quick`` for one scenario and solver (module table)."""
     t_end = min(scenario.output.t_end, QUICK_T_END)
-    out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 4!r}"]
+    out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 3!r}"]
     if solver == "phase-field":
         pf = scenario.phase_field
         # A coarser interface, but not wider than alpha / 2: the velocity u / alpha
@@ -98,17 +99,22 @@ def collect(directory, only=None):
 
 
 def plan(files, out, quick=False):
-    """The runs to make: one :class:`PaperRun` per scenario and listed solver."""
+    """The runs to make: one :class:`PaperRun` per scenario and listed solver, with files
+    in ``out/runs`` (``out/runs-quick`` for ``quick``, so neither overwrites the other)."""
     runs = []
+    folder = Path(out) / ("runs-quick" if quick else "runs")
     for file in files.values():
-        base = load_scenario(file)
-        for solver in base.paper_solvers:
-            overrides = [f"solver={solver}"]
-            scenario = load_scenario(file, overrides=overrides)
-            if quick:
-                scenario = load_scenario(file, overrides=overrides
-                                         + quick_overrides(scenario, solver))
-            runs.append(PaperRun(scenario, solver, out / "runs" / f"{base.name}-{solver}.h5"))
+        try:
+            base = load_scenario(file)
+            for solver in base.paper_solvers:
+                overrides = [f"solver={solver}"]
+                scenario = load_scenario(file, overrides=overrides)
+                if quick:
+                    scenario = load_scenario(file, overrides=overrides
+                                             + quick_overrides(scenario, solver))
+                runs.append(PaperRun(scenario, solver, folder / f"{base.name}-{solver}.h5"))
+        except ScenarioError as exc:
+            raise UserError(f"{file}{' (quick settings)' if quick else ''}: {exc}") from None
     return runs
 
 
@@ -122,7 +128,7 @@ def finished(path, scenario):
             if (str(f.attrs.get("scenario")) == scenario.text
                     and str(f.attrs.get("ended")) == "done"):
                 return f["history/t"].shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0))
-    except OSError:
+    except (OSError, KeyError):
         pass
     return None
 
@@ -142,6 +148,7 @@ def run_all(runs, quiet=False, log=print, rerun=False):
             job = prepare(item.scenario)
         except (ValueError, SimulationError) as exc:
             item.reason = f"refused: {exc}"
+            log(f"    {item.reason}")
             continue
         start = time.perf_counter()
         try:
@@ -152,7 +159,7 @@ def run_all(runs, quiet=False, log=print, rerun=False):
             continue
         item.seconds, item.steps = time.perf_counter() - start, state.step
         if item.reason == "interrupted":
-            raise KeyboardInterrupt
+            break
     return runs
 
 
@@ -166,7 +173,11 @@ def estimate(runs, steps=10, log=print):
 
     rows = []
     for item in runs:
-        job = prepare(item.scenario)
+        try:
+            job = prepare(item.scenario)
+        except (ValueError, SimulationError) as exc:
+            log(f"{item.scenario.name:<30} {item.solver:<12} refused: {exc}")
+            continue
         dt = job.stepper.dt
         start = time.perf_counter()
         state, _ = run(job.stepper, steps * dt, [], state=job.state)
@@ -187,15 +198,21 @@ def main(args, runs_directory):
         estimate(plan(collect(runs_directory, args.only), Path(args.out), args.quick))
         return 0
 
-    from .cli import output_directory
+    from .outputs import output_directory
 
+    planned = plan(collect(runs_directory, args.only), Path(args.out), args.quick)
     out = output_directory(args.out)
-    output_directory(out / "runs")
-    files = collect(runs_directory, args.only)
-    items = run_all(plan(files, out, args.quick), quiet=args.quiet, rerun=args.rerun)
-    index = draw_gallery(items, out, args.quick)
-    total = sum(item.seconds for item in items)
-    stopped = [item for item in items if not item.reason.startswith("done")]
-    print(f"wrote {index}: {len(items)} runs in {total:.0f} s"
+    output_directory(planned[0].path.parent if planned else out)
+    items = run_all(planned, quiet=args.quiet, rerun=args.rerun)
+    interrupted = any(item.reason == "interrupted" for item in items)
+    index = draw_gallery([item for item in items if item.reason], out, args.quick)
+    ran = [item for item in items if item.reason and item.reason != "done (reused)"]
+    stopped = [item for item in items if item.reason and not item.reason.startswith("done")]
+    print(f"wrote {index}: {len(ran)} runs in {sum(i.seconds for i in ran):.0f} s, "
+          f"{len(items) - len(ran)} reused"
           + (f", {len(stopped)} stopped early (see the index)" if stopped else ""))
+    if interrupted:
+        print("phasetumour: interrupted; the gallery shows the runs made so far",
+              file=sys.stderr)
+        return 130
     return 0

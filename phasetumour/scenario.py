@@ -134,7 +134,7 @@ class Scenario:
     name, description, solver : str
     figure : str
         The paper's label of the figure (or section) the scenario reproduces, or "".
-    paper_solvers : list of str
+    paper_solvers : tuple of str
         The solvers the paper used for it (default: ``[solver]``); ``python -m
         phasetumour paper`` runs each of them.
     model : dict

@@ -31,10 +31,10 @@ def run(stepper, t_end, trackers=(), state=None):
     if state is None:
         state = stepper.initial_state()
     n_steps = step_count(t_end, stepper.dt)
-    for tracker in trackers:
-        tracker.start(state, n_steps)
     reason = "done"
     try:
+        for tracker in trackers:
+            tracker.start(state, n_steps)
         while state.step < n_steps:
             stepper.step(state)
             for tracker in trackers:

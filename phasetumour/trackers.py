@@ -77,9 +77,11 @@ class SnapshotTracker:
                 self.next_index += 1
 
     def finish(self, state, reason):
-        if state.step != self.last_step:
-            self._write(state)
-        self.writer.close(ended=reason)
+        try:
+            if state.step != self.last_step:
+                self._write(state)
+        finally:
+            self.writer.close(ended=reason)
 
 
 class ProgressTracker:

@@ -2,6 +2,7 @@
 ``plot``, ``compare`` and ``movie`` on two tiny runs of one scenario (files exist, open as
 images, have the size their figures ask for), plus their refusals."""
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -79,7 +80,7 @@ def test_compare_reports_areas_and_interface_distance(runs, tmp_path, capsys):
     rows = [line.split() for line in out.splitlines()[1:4]]
     assert [float(r[0]) for r in rows] == [0.0, 0.01, 0.02]
     # both start from the circle of radius 1.5: areas within 1 %, interfaces within
-    # a fraction of the phase-field cells (0.047)
+    # about one phase-field cell (0.047)
     for r in rows:
         assert abs(float(r[3].rstrip("%"))) < 1.0
         assert float(r[4]) < 0.05
@@ -100,6 +101,9 @@ def test_movie_has_one_frame_per_snapshot(runs, tmp_path, capsys):
     (["plot", "{scenario}"], "not a phasetumour run file"),
     (["plot", "{pf}", "--times", "5"], "--times 5"),
     (["movie", "{pf}", "--format", "avi"], "invalid choice"),
+    (["movie", "{pf}", "--fps", "0"], "--fps must be a positive integer"),
+    (["compare", "{pf}", "{scenario}"], "not a phasetumour run file"),
+    (["compare", "{pf}", "{pf}", "--times", "3"], "--times 3"),
 ])
 def test_picture_commands_refuse_bad_input(runs, tmp_path, capsys, argv, message):
     pf, _ = runs
@@ -108,3 +112,37 @@ def test_picture_commands_refuse_bad_input(runs, tmp_path, capsys, argv, message
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and message in err
     assert not list(tmp_path.iterdir())
+
+
+def test_compare_refuses_runs_without_a_common_time(runs, tmp_path, capsys):
+    from phasetumour.io import read_run
+    from phasetumour.graphics.compare import compare_figure
+
+    pf, pm = runs
+    a, b = read_run(pf), read_run(pm)
+    b.snapshots = [s for s in b.snapshots if s.t > 0.015]
+    for s in b.snapshots:
+        s.t += 1e-3
+    with pytest.raises(ValueError, match="no snapshot time in common"):
+        compare_figure(a, b)
+
+
+def test_compare_times_snap_to_common_snapshots(runs):
+    from phasetumour.io import read_run
+    from phasetumour.graphics.compare import compare_figure
+
+    a, b = (read_run(p) for p in runs)
+    fig, rows = compare_figure(a, b, times=[0.004, 0.011])
+    panels = fig.subfigs[0].axes
+    titles = [ax.get_title() for ax in panels if ax.get_title().startswith("t = ")]
+    assert titles == ["t = 0", "t = 0.01"]
+
+
+@pytest.mark.skipif(shutil.which("ffmpeg") is not None, reason="ffmpeg is installed here")
+def test_mp4_without_ffmpeg_is_refused_before_anything_is_written(runs, tmp_path, capsys):
+    pf, _ = runs
+    out = tmp_path / "movies"
+    assert main(["movie", str(pf), "--format", "mp4", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "phasetumour: error: movie: an MP4 needs ffmpeg on the PATH; use --format gif"
+    assert not out.exists()

@@ -22,12 +22,17 @@ def test_every_paper_scenario_has_a_figure_and_quick_settings_within_bounds(tmp_
                   "image_small_gam_old"):
         assert label in figures
     for item in plan(files, tmp_path, quick=True):
-        sc = item.scenario
-        assert sc.solver == item.solver
-        assert sc.output.t_end <= 1.0
+        sc, full = item.scenario, load_scenario(files[item.scenario.name])
+        assert sc.solver == item.solver and item.path.parent.name == "runs-quick"
+        assert sc.output.t_end == min(full.output.t_end, 1.0)
         if item.solver == "phase-field":
             b = sc.model["beta"] + sc.model["gamma"]
-            assert sc.phase_field.dt < sc.phase_field.epsilon**2 / b
+            assert sc.phase_field.dt <= 0.25 * sc.phase_field.epsilon**2 / b * (1 + 1e-12)
+            assert sc.phase_field.epsilon >= full.phase_field.epsilon
+        else:
+            p, q = sc.parametric, full.parametric
+            assert q.dt <= p.dt <= 10 * q.dt and q.h_bulk <= p.h_bulk <= 2 * q.h_bulk
+            assert q.vertices // 2 <= p.vertices <= q.vertices
 
 
 def test_quick_overrides_coarsen_but_keep_the_interface_narrower_than_alpha():
@@ -40,8 +45,8 @@ def test_paper_quick_writes_gallery(tmp_path, capsys):
     out = tmp_path / "gallery"
     assert main(["paper", "--quick", "--out", str(out), "--only", "radial-a1-g1",
                  "ellipse-a0.1-b1", "--quiet"]) == 0
-    assert "3 runs" in capsys.readouterr().out
-    assert sorted(p.name for p in (out / "runs").iterdir()) == [
+    assert "3 runs in" in capsys.readouterr().out
+    assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [
         "ellipse-a0.1-b1-parametric.h5", "radial-a1-g1-parametric.h5",
         "radial-a1-g1-phase-field.h5"]
     with Image.open(out / "f_radial2.png") as im:
@@ -50,13 +55,16 @@ def test_paper_quick_writes_gallery(tmp_path, capsys):
         assert im.size == (981, 225)  # one row of four panels
     index = (out / "index.html").read_text()
     assert set(re.findall(r"src='([^']+)'", index)) == {"f_radial2.png", "image_a01b10_new.png"}
-    assert "&alpha; = 0.1, &beta; = 1" in index and "done" in index
+    assert "&alpha; = 0.1, &beta; = 1" in index
+    assert index.count("<td>done</td>") == 3
 
 
 def test_paper_refuses_an_unknown_scenario(tmp_path, capsys):
-    assert main(["paper", "--quick", "--out", str(tmp_path), "--only", "nope"]) == 2
+    out = tmp_path / "gallery"
+    assert main(["paper", "--quick", "--out", str(out), "--only", "nope"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--only nope" in err
+    assert not out.exists()
 
 
 def test_paper_reuses_a_finished_identical_run(tmp_path, capsys):
@@ -67,7 +75,7 @@ def test_paper_reuses_a_finished_identical_run(tmp_path, capsys):
     out = tmp_path / "gallery"
     argv = ["paper", "--quick", "--runs", str(runs), "--out", str(out), "--quiet"]
     assert main(argv) == 0
-    run_file = out / "runs" / "ellipse-a0.1-b1-parametric.h5"
+    run_file = out / "runs-quick" / "ellipse-a0.1-b1-parametric.h5"
     stamp = run_file.stat().st_mtime_ns
     capsys.readouterr()
     assert main(argv) == 0

@@ -4,7 +4,8 @@ The paper's initial curve (runs/stability-a*.toml) has no n = 2 content, so this
 from :math:`r = 2 + 0.05\cos 2\theta` with Q = beta = 1, gamma = 0, where ``stab:N2``
 predicts :math:`\lambda_2 = +0.00758` for alpha = 0.65 and :math:`-0.00595` for 0.68.
 
-Coarse settings, measured (fitted rate over t in [6, 30] unless said):
+Coarse settings, measured (fitted rate over t in [6, 30] unless said; the test fits
+over [4, 20]):
 
 =====  ========  =======  ===============  ===============
 dt     vertices  h_bulk   alpha = 0.65     alpha = 0.68

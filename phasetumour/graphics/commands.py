@@ -9,9 +9,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..cli import output_directory
 from ..errors import UserError
 from ..io import read_run
+from ..outputs import output_directory
 
 
 def load(path):
@@ -20,7 +20,9 @@ def load(path):
         raise UserError(f"{path}: no such file")
     try:
         run = read_run(path)
-    except (OSError, KeyError, ValueError) as exc:
+    except ValueError as exc:  # names the file already
+        raise UserError(str(exc)) from None
+    except (OSError, KeyError) as exc:
         raise UserError(f"{path}: not a phasetumour run file ({exc})") from None
     if not run.snapshots:
         raise UserError(f"{path}: the run has no snapshots")
@@ -65,7 +67,7 @@ def cmd_compare(args):
     from .figures import save
 
     a, b = load(args.a), load(args.b)
-    times = check_times(a, args.times)
+    times = check_times(b, check_times(a, args.times))
     try:
         fig, rows = compare_figure(a, b, times)
     except ValueError as exc:
@@ -78,17 +80,19 @@ def cmd_compare(args):
 
 
 def cmd_movie(args):
+    import shutil
+
     from .movie import default_format, write_movie
 
-    run = load(args.file)
+    if args.fps < 1:
+        raise UserError(f"movie: --fps must be a positive integer, got {args.fps}")
     fmt = args.format or default_format()
+    if fmt == "mp4" and not shutil.which("ffmpeg"):
+        raise UserError("movie: an MP4 needs ffmpeg on the PATH; use --format gif")
+    run = load(args.file)
     out = out_directory(args.out, args.file)
     path = out / f"{Path(args.file).stem}.{fmt}"
     with tqdm(total=len(run.snapshots), unit="frame", disable=args.quiet) as bar:
-        try:
-            write_movie(run, path, fmt, fps=args.fps, grid=args.grid,
-                        progress=lambda: bar.update())
-        except ValueError as exc:
-            raise UserError(f"movie: {exc}") from None
+        write_movie(run, path, fmt, fps=args.fps, grid=args.grid, progress=bar.update)
     print(f"wrote {path} ({len(run.snapshots)} frames)")
     return 0

@@ -18,11 +18,11 @@ import shapely
 
 from ..model import Model, radial_radius
 from . import panels
-from .figures import box_of, is_radial
+from .figures import box_of, is_radial, spread
 
 
 def matching_times(a, b, tol=1e-9):
-    """Snapshot times stored in both runs (within ``tol`` relative to the larger)."""
+    """Snapshot times stored in both runs (equal within ``tol * max(1, |t|)``)."""
     tb = np.array([s.t for s in b.snapshots])
     out = []
     for s in a.snapshots:
@@ -51,7 +51,7 @@ def distances(a, b, times):
 
 
 def _background(run):
-    """The run whose field is drawn under both interfaces: a phase field if there is one."""
+    """Whether ``run``'s field can be drawn under both interfaces (it is a phase field)."""
     return run.solver == "phase-field"
 
 
@@ -63,8 +63,11 @@ def compare_figure(a, b, times=None, shown=4):
         raise ValueError("the two runs have no snapshot time in common")
     rows = distances(a, b, common)
     if times is None:
-        times = [common[k] for k in np.unique(np.linspace(0, len(common) - 1,
-                                                          min(shown, len(common))).astype(int))]
+        times = spread(common, shown)
+    else:
+        # each requested time to the nearest time both runs stored
+        c = np.array(common)
+        times = sorted({float(c[np.argmin(np.abs(c - t))]) for t in times})
     under, over = (a, b) if _background(a) or not _background(b) else (b, a)
     snaps_u, snaps_o = under.nearest(times), over.nearest(times)
     box_u, box_o = box_of(under), box_of(over)
@@ -108,9 +111,9 @@ def compare_figure(a, b, times=None, shown=4):
 
 
 def format_rows(a, b, rows):
-    lines = [f"{'t':>8} {'area ' + a.solver:>18} {'area ' + b.solver:>18} "
-             f"{'difference':>10} {'Hausdorff':>10}"]
+    lines = [f"{'t':>8} {'area A':>14} {'area B':>14} {'(A - B) / B':>12} {'Hausdorff':>10}"
+             f"    A = {a.name} ({a.solver}), B = {b.name} ({b.solver})"]
     for t, area_a, area_b, d in rows:
-        lines.append(f"{t:>8g} {area_a:>18.6g} {area_b:>18.6g} "
-                     f"{(area_a - area_b) / area_b:>+10.2%} {d:>10.4g}")
+        lines.append(f"{t:>8g} {area_a:>14.6g} {area_b:>14.6g} "
+                     f"{(area_a - area_b) / area_b:>+12.2%} {d:>10.4g}")
     return "\n".join(lines)

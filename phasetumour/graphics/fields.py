@@ -52,7 +52,7 @@ def finest_raster(x, y, h, values, box):
     x, y, h, values = (np.asarray(a, dtype=float) for a in (x, y, h, values))
     fine = h.min()
     n = int(round(2 * box / fine))
-    z = np.empty((n, n))
+    z = np.full((n, n), np.nan)  # stays NaN only where the leaves do not tile D
     for size in np.unique(h):
         sel = np.isclose(h, size, rtol=1e-9, atol=0.0)
         ratio = int(round(size / fine))

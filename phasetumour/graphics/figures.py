@@ -14,10 +14,18 @@ def box_of(run):
     return pf.box if (pf is not None and run.solver == "phase-field") else None
 
 
+def spread(times, count=4):
+    """Up to ``count`` of ``times``: those nearest to an even spread from the first to the
+    last, both included, in order and without repeats."""
+    t = np.asarray(times, dtype=float)
+    picks = [int(np.argmin(np.abs(t - target)))
+             for target in np.linspace(t[0], t[-1], min(count, t.size))]
+    return [float(t[k]) for k in sorted(set(picks))]
+
+
 def default_times(run, count=4):
     """``count`` snapshot times spread evenly over the run, first and last included."""
-    t = np.array([s.t for s in run.snapshots])
-    return list(np.linspace(t[0], t[-1], min(count, t.size)))
+    return spread([s.t for s in run.snapshots], count)
 
 
 def snapshot_figure(run, times=None, grid=False):

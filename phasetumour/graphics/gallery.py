@@ -21,7 +21,7 @@ from ..io import read_run
 from ..model import Model, radial_pressure, radial_radius
 from . import panels
 from .compare import matching_times
-from .figures import box_of, save
+from .figures import box_of, save, spread
 
 RADIAL = ("f:radial", "f:radial2")
 COLOURS = {"parametric": "tab:red", "phase-field": "k"}
@@ -82,16 +82,14 @@ def shape_figure(rows, times_count=4):
     for _, run in rows:
         by_scenario[run.scenario.name][run.solver] = run
     overlays = [(name, pair) for name, pair in by_scenario.items() if len(pair) == 2]
-    n_rows = len(rows) + len(overlays)
     times_of = {}
-    for name, pair in by_scenario.items():
+    for name, pair in list(by_scenario.items()):
         runs = list(pair.values())
-        common = [s.t for s in runs[0].snapshots]
-        for other in runs[1:]:
-            common = matching_times(runs[0], other) or common
-        picks = np.unique(np.linspace(0, len(common) - 1, min(times_count, len(common)))
-                          .astype(int))
-        times_of[name] = [common[k] for k in picks]
+        common = matching_times(runs[0], runs[1]) if len(runs) == 2 else []
+        if len(runs) == 2 and not common:  # no common time: no overlay, own times
+            overlays = [(n, p) for n, p in overlays if n != name]
+        times_of[name] = spread(common or [s.t for s in runs[0].snapshots], times_count)
+    n_rows = len(rows) + len(overlays)
     n_cols = max(len(t) for t in times_of.values())
     fig, axes = plt.subplots(n_rows, n_cols, figsize=(2.5 * n_cols + 0.9, 2.5 * n_rows),
                              squeeze=False, constrained_layout=True)
@@ -183,7 +181,8 @@ def draw_gallery(items, out, quick, log=print):
     """One PNG per figure label from the finished runs, then the index."""
     by_label = defaultdict(list)
     for item in items:
-        if item.path.is_file():
+        # a refused run wrote nothing: a file there is from another call
+        if item.path.is_file() and not item.reason.startswith("refused"):
             by_label[item.scenario.figure].append(item)
     figures = []
     for label, group in by_label.items():

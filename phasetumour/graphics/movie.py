@@ -1,7 +1,7 @@
 """``python -m phasetumour movie FILE.h5``: every snapshot of a run as one frame.
 
-Each frame is the snapshot figure of one time (the pressure, and the phase field for the
-diffuse-interface solver) with colour range and axis limits fixed over the whole run,
+Each frame shows one snapshot: the pressure, and beside it the phase field for the
+diffuse-interface solver, with colour range and axis limits fixed over the whole run,
 so that growth is seen, not rescaled away. The movie is an MP4 when ffmpeg is on the
 machine and an animated GIF (Pillow, a matplotlib dependency) otherwise or on request.
 """

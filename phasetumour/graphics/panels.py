@@ -58,8 +58,11 @@ def u_range(snapshots):
     lo, hi = np.inf, -np.inf
     for s in snapshots:
         u = s["u"][s["phi"] >= 0] if is_phase_field(s) else s["u"]
+        u = u[np.isfinite(u)]
         if u.size:
             lo, hi = min(lo, u.min()), max(hi, u.max())
+    if not lo <= hi:  # no tissue in any snapshot
+        return 0.0, 1.0
     return (lo, hi) if lo < hi else (lo - 1e-9, hi + 1e-9)
 
 
