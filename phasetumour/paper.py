@@ -10,7 +10,8 @@ whole gallery takes minutes; the pictures then show the start of each run only:
 =====================  ==============================================================
 output                 t_end capped at 1, four snapshots (t_end / 3 apart)
 phase field            epsilon >= min(0.1, alpha/2), h_fine = epsilon/3, h_interior >= 0.125,
-                       h_coarse >= 0.5, dt = min(max(dt, 2e-3), epsilon^2/(4 b))
+                       h_coarse >= 0.5,
+                       dt = min(max(dt, 2e-3), alpha epsilon / 5, epsilon^2/(4 b))
 parametric             dt = min(max(dt, 5e-3), 10 dt), vertices = max(N/2, min(N, 96)),
                        h_bulk = min(max(h_bulk, 0.1), 2 h_bulk)
 =====================  ==============================================================
@@ -56,7 +57,9 @@ def quick_overrides(scenario, solver):
         # ellipse-a0.1-b0.1 run had 2.8 times the parametric area at t = 1).
         eps = max(pf.epsilon, min(0.1, scenario.model["alpha"] / 2))
         b = scenario.model["beta"] + scenario.model["gamma"]
-        dt = max(pf.dt, 2e-3)
+        # dt <= alpha eps / 5: with alpha = 0.1, eps = 0.05 a step of 2e-3 made the
+        # radius of radial-a0.1-b0.1 oscillate from step to step, 1e-3 did not.
+        dt = min(max(pf.dt, 2e-3), scenario.model["alpha"] * eps / 5)
         if b > 0:
             dt = min(dt, 0.25 * eps**2 / b)
         out += [f"phase_field.epsilon={eps!r}", f"phase_field.h_fine={eps / 3!r}",
