@@ -148,10 +148,8 @@ def test_non_convex_front_keeps_its_spacing_band_and_its_mass_balance():
     assert hull > 1.1 * curve.area(X0)
 
     class Band:
-        ratios = []
-
         def start(self, state, n_steps):
-            pass
+            self.ratios = []
 
         def step(self, state):
             self.ratios.append(curve.edge_lengths(state.X) / job.stepper.target)
