@@ -8,7 +8,7 @@ draws one PNG per figure and writes DIR/index.html.
 whole gallery takes minutes; the pictures then show the start of each run only:
 
 =====================  ==============================================================
-output                 t_end capped at 1, four snapshots (t_end / 3 apart)
+output                 t_end capped at 1, six snapshots (t_end / 5 apart)
 phase field            epsilon >= min(0.1, alpha/2), h_fine = epsilon/3, h_interior >= 0.125,
                        h_coarse >= 0.5,
                        dt = min(max(dt, 2e-3), alpha epsilon / 5, epsilon^2/(4 b))
@@ -49,7 +49,9 @@ class PaperRun:
 def quick_overrides(scenario, solver):
     """The ``--set`` overrides of ``--quick`` for one scenario and solver (module table)."""
     t_end = min(scenario.output.t_end, QUICK_T_END)
-    out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 3!r}"]
+    # t_end / 5 is a whole number of steps for both solvers' quick dt in every paper
+    # scenario (tests/test_paper.py checks it), so their snapshots share times
+    out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 5!r}"]
     if solver == "phase-field":
         pf = scenario.phase_field
         # A coarser interface, but not wider than alpha / 2: the velocity u / alpha

@@ -93,3 +93,13 @@ def test_paper_estimate_times_the_first_steps_and_writes_no_run(tmp_path, capsys
     assert re.search(r"ellipse-a0.1-b1 +parametric +[\d.]+ ms/step x +12600 steps", lines[0])
     assert lines[-1].startswith("total at the initial shapes")
     assert not (out / "runs").exists() or not list((out / "runs").iterdir())
+
+
+def test_quick_snapshots_of_both_solvers_share_their_times(tmp_path):
+    """Both solvers' quick runs of one scenario store snapshots at the same times, so the
+    overlay row of a figure has all of them."""
+    for item in plan(collect(RUNS), tmp_path, quick=True):
+        sc = item.scenario
+        dt = sc.phase_field.dt if item.solver == "phase-field" else sc.parametric.dt
+        steps = sc.output.snapshot_every / dt
+        assert abs(steps - round(steps)) < 1e-9
