@@ -258,6 +258,7 @@ _POSITIVE_INT = _checked(_integer, lambda n: n > 0, "be a positive integer")
 _POINT = _array(_number, _number, what="[x, y] of two numbers")
 _SEMI_AXES = _array(_POSITIVE, _POSITIVE, what="[a, b] of two positive numbers")
 _NAME_RE = re.compile(r"[A-Za-z0-9._-]+")
+_SINGLE_LINE = _checked(_string, lambda s: "\n" not in s and "\r" not in s, "be a single line")
 
 
 def _one_of(choices: Iterable[str]) -> Converter:
@@ -281,13 +282,9 @@ class _Field(NamedTuple):
 _TOP = {
     # the name becomes the output file name, so keep it to a safe alphabet
     "name": _Field(_checked(_string, _NAME_RE.fullmatch, "match [A-Za-z0-9._-]+")),
-    "description": _Field(
-        _checked(_string, lambda s: "\n" not in s and "\r" not in s, "be a single line")
-    ),
+    "description": _Field(_SINGLE_LINE),
     "solver": _Field(_one_of(SOLVERS), "phase-field"),
-    "figure": _Field(
-        _checked(_string, lambda s: "\n" not in s and "\r" not in s, "be a single line"), ""
-    ),
+    "figure": _Field(_SINGLE_LINE, ""),
     "paper_solvers": _Field(
         _checked(_list_of(_one_of(SOLVERS), "solver names", min_length=1),
                  lambda v: len(set(v)) == len(v), "not repeat a solver"),
