@@ -16,9 +16,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import shapely
 
-from ..model import Model, radial_radius
 from . import panels
-from .figures import box_of, is_radial, spread
+from .figures import box_of, exact_radius, is_radial, spread
 
 
 def matching_times(a, b, tol=1e-9):
@@ -96,8 +95,7 @@ def compare_figure(a, b, times=None, shown=4):
         ax_h.plot(run.history["t"], run.history[key], label=f"{run.name} ({run.solver})")
     if key == "radius":
         t = a.history["t"]
-        ax_h.plot(t, radial_radius(t, a.scenario.initial["radius"], Model(**a.scenario.model)),
-                  "k--", lw=1, label="exact")
+        ax_h.plot(t, exact_radius(a.scenario, t), "k--", lw=1, label="exact")
     ax_h.set_xlabel("t")
     ax_h.set_ylabel(key)
     ax_h.legend(fontsize=7)

@@ -55,6 +55,11 @@ def is_radial(scenario):
     return scenario.initial.get("shape") == "circle"
 
 
+def exact_radius(scenario, t):
+    """The radius of the model's circle (``reqn``, or its ODE for gamma > 0) at times t."""
+    return radial_radius(t, scenario.initial["radius"], Model(**scenario.model))
+
+
 def history_figure(run):
     """Radius against time (with the exact radial curve for a circle), area and perimeter."""
     h, sc = run.history, run.scenario
@@ -62,8 +67,7 @@ def history_figure(run):
     fig, (ax_r, ax_a) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
     ax_r.plot(t, h["radius"], label=run.solver)
     if is_radial(sc):
-        exact = radial_radius(t, sc.initial["radius"], Model(**sc.model))
-        ax_r.plot(t, exact, "k--", lw=1, label="exact R(t)")
+        ax_r.plot(t, exact_radius(sc, t), "k--", lw=1, label="exact R(t)")
     ax_r.set_xlabel("t")
     ax_r.set_ylabel(r"radius $\sqrt{|\Omega|/\pi}$")
     ax_r.legend(fontsize=8)

@@ -18,10 +18,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..io import read_run
-from ..model import Model, radial_pressure, radial_radius
+from ..model import Model, radial_pressure
 from . import panels
 from .compare import matching_times
-from .figures import box_of, save, spread
+from .figures import box_of, exact_radius, save, spread
 
 RADIAL = ("f:radial", "f:radial2")
 COLOURS = {"parametric": "tab:red", "phase-field": "k"}
@@ -56,10 +56,10 @@ def radial_figure(entries):
         sc = runs[0].scenario
         model, t = Model(**sc.model), runs[0].history["t"]
         marks = np.linspace(t[0], t[-1], 11)
-        ax_r.plot(marks, radial_radius(marks, sc.initial["radius"], model), "o", ms=3,
+        ax_r.plot(marks, exact_radius(sc, marks), "o", ms=3,
                   color="tab:blue", label="exact")
         t_last = runs[0].snapshots[-1].t
-        R = float(radial_radius(t_last, sc.initial["radius"], model))
+        R = float(exact_radius(sc, t_last))
         rr = np.linspace(0, R, 9)
         ax_u.plot(rr, radial_pressure(rr, R, model), "o", ms=3, color="tab:blue",
                   label="exact")
