@@ -11,6 +11,7 @@ Layouts follow the paper's figures:
 """
 
 import html
+import re
 from collections import defaultdict
 from pathlib import Path
 
@@ -140,7 +141,7 @@ def figure_png(label, runs, out):
     else:
         fig = shape_figure([(f"{run.scenario.name} ({run.solver})", run) for run in runs])
     fig.suptitle(label, fontsize=11)
-    slug = "".join(c if c.isalnum() or c in "-_" else "_" for c in label)
+    slug = re.sub(r"[^A-Za-z0-9_-]+", "_", label).strip("_")  # "f:radial" -> "f_radial"
     return save(fig, Path(out) / f"{slug}.png", dpi=90)
 
 
