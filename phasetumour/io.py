@@ -8,7 +8,7 @@ each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
 
 import time
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import h5py
 import numpy as np
@@ -126,10 +126,12 @@ def summary(path):
 @dataclass
 class Snapshot:
     """One stored snapshot: its time and arrays (``x``, ``y``, ``h``, ``phi``, ``u`` for the
-    phase field; ``X``, ``u_vertices`` and the bulk cells for the parametric solver)."""
+    phase field; ``X``, ``u_vertices`` and the bulk cells for the parametric solver).
+    ``cache`` keeps quantities derived from the arrays (the interface) for reuse."""
 
     t: float
     arrays: dict
+    cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __getitem__(self, key):
         return self.arrays[key]

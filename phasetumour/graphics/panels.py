@@ -22,12 +22,18 @@ def is_phase_field(snapshot):
 
 
 def interface_lines(snapshot, box):
-    """The interface of a snapshot as a list of (n, 2) arrays."""
-    if is_phase_field(snapshot):
-        s = snapshot
-        return zero_level_set(s["x"], s["y"], s["h"], s["phi"], box)
-    X = snapshot["X"]
-    return [np.vstack([X, X[:1]])]
+    """The interface of a snapshot as a list of (n, 2) arrays, traced once per snapshot
+    (limits, panels and distances all ask for it)."""
+    lines = snapshot.cache.get("interface")
+    if lines is None:
+        if is_phase_field(snapshot):
+            s = snapshot
+            lines = zero_level_set(s["x"], s["y"], s["h"], s["phi"], box)
+        else:
+            X = snapshot["X"]
+            lines = [np.vstack([X, X[:1]])]
+        snapshot.cache["interface"] = lines
+    return lines
 
 
 def limits(snapshots, box, margin=0.15):
