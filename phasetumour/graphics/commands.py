@@ -80,15 +80,14 @@ def cmd_compare(args):
 
 
 def cmd_movie(args):
-    import shutil
-
-    from .movie import default_format, write_movie
+    from .movie import movie_format, write_movie
 
     if args.fps < 1:
         raise UserError(f"movie: --fps must be a positive integer, got {args.fps}")
-    fmt = args.format or default_format()
-    if fmt == "mp4" and not shutil.which("ffmpeg"):
-        raise UserError("movie: an MP4 needs ffmpeg on the PATH; use --format gif")
+    try:
+        fmt = movie_format(args.format)
+    except ValueError as exc:
+        raise UserError(f"movie: {exc}") from None
     run = load(args.file)
     out = out_directory(args.out, args.file)
     path = out / f"{Path(args.file).stem}.{fmt}"

@@ -17,8 +17,18 @@ from . import panels
 from .figures import box_of
 
 
-def default_format():
-    return "mp4" if shutil.which("ffmpeg") else "gif"
+def movie_format(fmt=None):
+    """``fmt``, by default MP4 when ffmpeg is on the PATH and GIF otherwise.
+
+    Raises
+    ------
+    ValueError
+        For an MP4 without ffmpeg.
+    """
+    fmt = fmt or ("mp4" if shutil.which("ffmpeg") else "gif")
+    if fmt == "mp4" and not shutil.which("ffmpeg"):
+        raise ValueError("an MP4 needs ffmpeg on the PATH; use --format gif")
+    return fmt
 
 
 def write_movie(run, path, fmt=None, fps=8, dpi=80, grid=False, progress=None):
@@ -29,13 +39,11 @@ def write_movie(run, path, fmt=None, fps=8, dpi=80, grid=False, progress=None):
     run : phasetumour.io.RunFile
     path : str or Path
     fmt : {"gif", "mp4"}, optional
-        Default: :func:`default_format`.
+        Default and check: :func:`movie_format`.
     progress : callable, optional
         Called with no argument after each frame (a progress bar's ``update``).
     """
-    fmt = fmt or default_format()
-    if fmt == "mp4" and not shutil.which("ffmpeg"):
-        raise ValueError("an MP4 needs ffmpeg on the PATH; use --format gif")
+    fmt = movie_format(fmt)
     snaps, box = run.snapshots, box_of(run)
     rows = 2 if run.solver == "phase-field" else 1
     fig, axes = plt.subplots(1, rows, figsize=(3.6 * rows + 0.6, 3.6), squeeze=False,
