@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import SimulationError, UserError
-from .scenario import ScenarioError, load_scenario
+from .scenario import ScenarioError, load_scenario, simulation_text
 from .simulation import execute, prepare
 
 QUICK_T_END = 1.0
@@ -51,7 +51,9 @@ def quick_overrides(scenario, solver):
     t_end = min(scenario.output.t_end, QUICK_T_END)
     # t_end / 5 is a whole number of steps for both solvers' quick dt in every paper
     # scenario (tests/test_paper.py checks it), so their snapshots share times
-    out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 5!r}"]
+    # the paper's figure times lie past the quick t_end: spread the panels instead
+    out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 5!r}",
+           "figure_times=[]"]
     if solver == "phase-field":
         pf = scenario.phase_field
         # A coarser interface, but not wider than alpha / 2: the velocity u / alpha
@@ -124,16 +126,17 @@ def plan(files, out, quick=False):
 
 
 def finished(path, scenario):
-    """``(steps, wall seconds)`` of ``path`` if it is a run of exactly ``scenario`` that
-    ran to its end, else None."""
+    """``(steps, wall seconds)`` of ``path`` if it is a run of ``scenario`` that ran to
+    its end, else None. Scenarios that differ only in how the paper shows them
+    (:data:`~phasetumour.scenario.PRESENTATION_KEYS`) are the same run."""
     import h5py
 
     try:
         with h5py.File(path, "r") as f:
-            if (str(f.attrs.get("scenario")) == scenario.text
-                    and str(f.attrs.get("ended")) == "done"):
+            if (str(f.attrs.get("ended")) == "done" and simulation_text(
+                    str(f.attrs.get("scenario"))) == simulation_text(scenario.text)):
                 return f["history/t"].shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0))
-    except (OSError, KeyError):
+    except (OSError, KeyError, ValueError):  # ValueError: not TOML, from another program
         pass
     return None
 

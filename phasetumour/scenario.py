@@ -8,6 +8,7 @@ phase-field discretisation and the output schedule::
     solver = "phase-field"            # or "parametric"
     figure = "f:radial"               # optional: the paper's figure (or section) label
     paper_solvers = ["phase-field", "parametric"]   # optional: the solvers it used there
+    figure_times = [0.0, 11.0, 23.0]  # optional: the times the paper's figure shows
 
     [model]        Q, alpha, beta, gamma (= 0 by default)
     [initial]      shape = "circle" | "ellipse" | "circles" | "polar" | "perturbed-ellipse"
@@ -45,6 +46,7 @@ __all__ = [
     "load_scenario",
     "loads_scenario",
     "list_scenarios",
+    "simulation_text",
     "dumps",
 ]
 
@@ -137,6 +139,10 @@ class Scenario:
     paper_solvers : tuple of str
         The solvers the paper used for it (default: ``[solver]``); ``python -m
         phasetumour paper`` runs each of them.
+    figure_times : tuple of float
+        The times the paper's figure shows (increasing), or empty. The gallery shows
+        them when the run reaches the last one; otherwise (a run shortened with
+        ``--t-end``, or no times given) it spreads its panels over the stored snapshots.
     model : dict
         Floats ``Q``, ``alpha``, ``beta``, ``gamma`` (gamma filled in).
     initial : dict
@@ -166,6 +172,7 @@ class Scenario:
     parametric: ParametricConfig | None = None
     figure: str = ""
     paper_solvers: tuple = ()
+    figure_times: tuple = ()
 
 
 # ------------------------------------------------------------------------ converters
@@ -290,7 +297,15 @@ _TOP = {
                  lambda v: len(set(v)) == len(v), "not repeat a solver"),
         lambda clean: [clean["solver"]],
     ),
+    "figure_times": _Field(
+        _checked(_list_of(_NONNEGATIVE, "times >= 0"),
+                 lambda v: all(a < b for a, b in zip(v, v[1:])), "be increasing"),
+        [],
+    ),
 }
+# Keys that say how the paper shows a run, not how it is computed: a finished run whose
+# scenario differs from another only in these is the same simulation.
+PRESENTATION_KEYS = ("description", "figure", "paper_solvers", "figure_times")
 
 
 class _Shape(NamedTuple):
@@ -637,6 +652,7 @@ def loads_scenario(
                     if clean["parametric"] is not None else None),
         figure=clean["figure"],
         paper_solvers=tuple(clean["paper_solvers"]),
+        figure_times=tuple(clean["figure_times"]),
     )
 
 
@@ -655,6 +671,13 @@ def load_scenario(
     except UnicodeDecodeError:
         raise ScenarioError(f"{path}: cannot read scenario file: not UTF-8 text") from None
     return loads_scenario(text, overrides, t_end, path=str(path))
+
+
+def simulation_text(text: str) -> str:
+    """``text`` (a scenario's TOML) without its :data:`PRESENTATION_KEYS`: two runs
+    whose simulation texts are equal computed the same thing."""
+    doc = tomllib.loads(text)
+    return dumps({k: v for k, v in doc.items() if k not in PRESENTATION_KEYS})
 
 
 def list_scenarios(directory: str | Path) -> list[tuple[str, str, str]]:

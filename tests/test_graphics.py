@@ -146,3 +146,19 @@ def test_mp4_without_ffmpeg_is_refused_before_anything_is_written(runs, tmp_path
     err = capsys.readouterr().err.strip()
     assert err == "phasetumour: error: movie: an MP4 needs ffmpeg on the PATH; use --format gif"
     assert not out.exists()
+
+
+def test_gallery_rows_show_the_papers_times_when_the_run_reaches_them(runs):
+    from phasetumour.graphics.gallery import shape_figure
+    from phasetumour.io import read_run
+
+    run = read_run(runs[0])  # snapshots at t = 0, 0.01, 0.02
+
+    def titles(figure_times):
+        fig = shape_figure([("pf", run)], figure_times={run.scenario.name: figure_times})
+        return [ax.get_title() for ax in fig.axes if ax.axison and ax.get_title()]
+
+    assert titles((0.0, 0.02)) == ["t = 0", "t = 0.02"]
+    assert titles((0.02,)) == ["t = 0.02"]
+    # the paper's last time lies past this run's end: its own snapshots, spread
+    assert titles((0.0, 5.0)) == ["t = 0", "t = 0.01", "t = 0.02"]

@@ -16,6 +16,7 @@ from phasetumour.scenario import (
     list_scenarios,
     load_scenario,
     loads_scenario,
+    simulation_text,
 )
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
@@ -242,6 +243,9 @@ def test_wrong_type(doc, key):
         (doc_with(initial={"shape": "circles", "radius": None, "centers": [[0, 0]],
                            "radii": [0.5, 0.5]}), "initial.radii: must have as many entries"),
         (doc_with(model={"beta": 0}), "model.beta: beta + gamma must be > 0"),
+        (doc_with(top={"figure_times": [0, 2, 1]}), "figure_times: must be increasing"),
+        (doc_with(top={"figure_times": [-1, 2]}), "figure_times[0]: must be >= 0"),
+        (doc_with(top={"figure_times": 3}), "figure_times: must be an array of times"),
     ],
 )
 def test_out_of_range(doc, expected):
@@ -320,3 +324,13 @@ def test_override_cannot_add_unknown_keys():
     assert refused(dumps(BASE), overrides=["model.alpha=abc"]).startswith(
         "model.alpha: must be a number, got string 'abc'"
     )
+
+
+def test_simulation_text_ignores_only_how_the_paper_shows_a_run():
+    shown = dumps(doc_with(top={"figure": "f:radial", "figure_times": [0, 0.5],
+                                "description": "other words"}))
+    assert simulation_text(shown) == simulation_text(dumps(BASE))
+    assert loads_scenario(shown).figure_times == (0.0, 0.5)
+    assert loads_scenario(dumps(BASE)).figure_times == ()
+    assert simulation_text(dumps(doc_with(phase_field={"dt": 0.0005}))) != simulation_text(
+        dumps(BASE))

@@ -5,8 +5,9 @@ Layouts follow the paper's figures:
 - radial figures (``f:radial``, ``f:radial2``): a column per parameter set, the radius
   against time above (parametric red, phase field black, the consistent-coupling twin
   grey, the exact solution as blue dots) and u along a ray at the last time below;
-- shape figures: a row of pressure panels per scenario and solver at four common times,
-  and where both solvers ran, a last row with the phase field in red and blue and the
+- shape figures: a row of pressure panels per scenario and solver at the times of the
+  paper's figure (the scenario's ``figure_times``) or else four common times, and where
+  both solvers ran, a last row with the phase field in red and blue and the
   parametric polygon over it (the paper's bottom row).
 """
 
@@ -76,9 +77,11 @@ def radial_figure(entries):
     return fig
 
 
-def shape_figure(rows, times_count=4):
+def shape_figure(rows, times_count=4, figure_times=None):
     """``rows``: list of (title, RunFile); an overlay row is added for each scenario that
-    ran with both solvers."""
+    ran with both solvers. ``figure_times`` maps a scenario name to the times to show
+    (default: those of the run's stored scenario; none: ``times_count`` spread ones)."""
+    figure_times = figure_times or {}
     by_scenario = defaultdict(dict)
     for _, run in rows:
         by_scenario[run.scenario.name][run.solver] = run
@@ -89,7 +92,11 @@ def shape_figure(rows, times_count=4):
         common = matching_times(runs[0], runs[1]) if len(runs) == 2 else []
         if len(runs) == 2 and not common:  # no common time: no overlay, own times
             overlays = [(n, p) for n, p in overlays if n != name]
-        times_of[name] = spread(common or [s.t for s in runs[0].snapshots], times_count)
+        wanted = list(figure_times.get(name, runs[0].scenario.figure_times))
+        # a run shortened with --t-end cannot show the paper's times: spread its own
+        reached = wanted and wanted[-1] <= runs[0].scenario.output.t_end * (1 + 1e-9)
+        times_of[name] = (wanted if reached else
+                          spread(common or [s.t for s in runs[0].snapshots], times_count))
     n_rows = len(rows) + len(overlays)
     n_cols = max(len(t) for t in times_of.values())
     fig, axes = plt.subplots(n_rows, n_cols, figsize=(2.5 * n_cols + 0.9, 2.5 * n_rows),
@@ -130,8 +137,9 @@ def shape_figure(rows, times_count=4):
     return fig
 
 
-def figure_png(label, runs, out):
-    """Draw the figure ``label`` from its runs into ``out``; returns the PNG path."""
+def figure_png(label, runs, out, figure_times=None):
+    """Draw the figure ``label`` from its runs into ``out``; returns the PNG path.
+    ``figure_times``: see :func:`shape_figure`."""
     if label in RADIAL:
         groups = defaultdict(list)
         for run in runs:
@@ -139,7 +147,8 @@ def figure_png(label, runs, out):
         entries = [(name, group) for name, group in groups.items()]
         fig = radial_figure(entries)
     else:
-        fig = shape_figure([(f"{run.scenario.name} ({run.solver})", run) for run in runs])
+        fig = shape_figure([(f"{run.scenario.name} ({run.solver})", run) for run in runs],
+                           figure_times=figure_times)
     fig.suptitle(label, fontsize=11)
     slug = re.sub(r"[^A-Za-z0-9_-]+", "_", label).strip("_")  # "f:radial" -> "f_radial"
     return save(fig, Path(out) / f"{slug}.png", dpi=90)
@@ -191,7 +200,10 @@ def draw_gallery(items, out, quick, log=print):
         runs = [r for r in runs if r.snapshots]
         if not runs:
             continue
-        png = figure_png(label, runs, out)
+        # the planned scenarios, not the files' own: a reused file may predate a change
+        # to how the paper shows it
+        png = figure_png(label, runs, out, {item.scenario.name: item.scenario.figure_times
+                                            for item in group})
         log(f"wrote {png}")
         figures.append((label, png, group))
     return write_index(out, figures, quick)
