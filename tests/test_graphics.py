@@ -162,3 +162,22 @@ def test_gallery_rows_show_the_papers_times_when_the_run_reaches_them(runs):
     assert titles((0.02,)) == ["t = 0.02"]
     # the paper's last time lies past this run's end: its own snapshots, spread
     assert titles((0.0, 5.0)) == ["t = 0", "t = 0.01", "t = 0.02"]
+
+
+def test_mesh_figure_windows_both_meshes_on_the_interface_tip(runs, tmp_path):
+    from phasetumour.graphics.figures import save
+    from phasetumour.graphics.meshes import mesh_figure
+    from phasetumour.io import read_run
+
+    pf, pm = (read_run(p) for p in runs)
+    fig = mesh_figure(pf, pm)
+    left, right = fig.axes[:2]
+    # the radial tissue's rightmost point is (R, 0) with R = 1.5 + O(t): the window is
+    # centred there, 20 of the finest cells (0.05 / 2^k) either side
+    h_min = float(np.min(pf.snapshots[-1]["h"]))
+    for ax in (left, right):
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        assert x1 - x0 == pytest.approx(40 * h_min) and y1 - y0 == pytest.approx(40 * h_min)
+        assert 0.5 * (x0 + x1) == pytest.approx(1.5, abs=0.05) and abs(y0 + y1) < 2 * h_min
+    assert "t = 0.02" in left.get_title() and "t = 0.02" in right.get_title()
+    assert _image(save(fig, tmp_path / "m.png", dpi=50)) == ((420, 210), 1)

@@ -8,7 +8,8 @@ Layouts follow the paper's figures:
 - shape figures: a row of pressure panels per scenario and solver at the times of the
   paper's figure (the scenario's ``figure_times``) or else four common times, and where
   both solvers ran, a last row with the phase field in red and blue and the
-  parametric polygon over it (the paper's bottom row).
+  parametric polygon over it (the paper's bottom row);
+- f:meshes, drawn from the runs of image_a10b01_old (:mod:`.meshes`).
 """
 
 import html
@@ -21,7 +22,7 @@ import numpy as np
 
 from ..io import read_run
 from ..model import Model, radial_pressure
-from . import panels
+from . import meshes, panels
 from .compare import matching_times
 from .figures import box_of, exact_radius, save, spread
 
@@ -47,20 +48,20 @@ def radial_figure(entries):
     fig, axes = plt.subplots(2, n, figsize=(3.2 * n, 6), squeeze=False, constrained_layout=True)
     for k, (title, runs) in enumerate(entries):
         ax_r, ax_u = axes[0, k], axes[1, k]
+        # the pressure of every run at one time, which all of them reached
+        t_last = min(run.snapshots[-1].t for run in runs)
         for run in runs:
             twin = run.scenario.name.endswith("-consistent")
             style = dict(color="0.55", ls="--") if twin else dict(color=COLOURS[run.solver])
             label = "phase field, consistent" if twin else run.solver
             ax_r.plot(run.history["t"], run.history["radius"], label=label, **style)
-            last = run.snapshots[-1]
-            r, u = _ray(last)
+            r, u = _ray(run.nearest([t_last])[0])
             ax_u.plot(r, u, label=label, **style)
         sc = runs[0].scenario
         model, t = Model(**sc.model), runs[0].history["t"]
         marks = np.linspace(t[0], t[-1], 11)
         ax_r.plot(marks, exact_radius(sc, marks), "o", ms=3,
                   color="tab:blue", label="exact")
-        t_last = runs[0].snapshots[-1].t
         R = float(exact_radius(sc, t_last))
         rr = np.linspace(0, R, 9)
         ax_u.plot(rr, radial_pressure(rr, R, model), "o", ms=3, color="tab:blue",
@@ -206,4 +207,11 @@ def draw_gallery(items, out, quick, log=print):
                                             for item in group})
         log(f"wrote {png}")
         figures.append((label, png, group))
+        by_solver = {run.solver: run for run in runs}
+        if label == meshes.SOURCE and len(by_solver) == 2 and matching_times(*runs):
+            fig = meshes.mesh_figure(by_solver["phase-field"], by_solver["parametric"])
+            fig.suptitle(f"{meshes.LABEL} (the runs of {label})", fontsize=11)
+            png = save(fig, Path(out) / "f_meshes.png", dpi=90)
+            log(f"wrote {png}")
+            figures.append((meshes.LABEL, png, group))
     return write_index(out, figures, quick)
