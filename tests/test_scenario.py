@@ -334,3 +334,11 @@ def test_simulation_text_ignores_only_how_the_paper_shows_a_run():
     assert loads_scenario(dumps(BASE)).figure_times == ()
     assert simulation_text(dumps(doc_with(phase_field={"dt": 0.0005}))) != simulation_text(
         dumps(BASE))
+    # a parametric run does not read [phase_field]
+    parametric = {"solver": "parametric", "parametric": {"dt": 1e-3, "vertices": 64,
+                                                          "h_bulk": 0.05}}
+    assert simulation_text(dumps(doc_with(top=parametric, phase_field={"box": 6.0}))) == (
+        simulation_text(dumps(doc_with(top=parametric))))
+    assert simulation_text(dumps(doc_with(top=parametric))) != simulation_text(dumps(
+        doc_with(top={**parametric, "parametric": {"dt": 1e-3, "vertices": 80,
+                                                   "h_bulk": 0.05}})))

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 from .config import OutputConfig, ParametricConfig, PhaseFieldConfig, Scenario, ScenarioError
-from .schema import PRESENTATION_KEYS
+from .schema import _SOLVER_TABLES, _TOP, PRESENTATION_KEYS
 from .validate import _validate
 from .writer import _BARE_KEY, dumps
 
@@ -128,10 +128,14 @@ def load_scenario(
 
 
 def simulation_text(text: str) -> str:
-    """``text`` (a scenario's TOML) without its :data:`PRESENTATION_KEYS`: two runs
-    whose simulation texts are equal computed the same thing."""
+    """``text`` (a scenario's TOML) without its :data:`PRESENTATION_KEYS` and without the
+    table of the solver it does not use: two runs whose simulation texts are equal
+    computed the same thing."""
     doc = tomllib.loads(text)
-    return dumps({k: v for k, v in doc.items() if k not in PRESENTATION_KEYS})
+    solver = doc.get("solver", _TOP["solver"].default)
+    unused = {table for name, table in _SOLVER_TABLES.items() if name != solver}
+    return dumps({k: v for k, v in doc.items()
+                  if k not in PRESENTATION_KEYS and k not in unused})
 
 
 def list_scenarios(directory: str | Path) -> list[tuple[str, str, str]]:
