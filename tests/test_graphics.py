@@ -181,3 +181,22 @@ def test_mesh_figure_windows_both_meshes_on_the_interface_tip(runs, tmp_path):
         assert 0.5 * (x0 + x1) == pytest.approx(1.5, abs=0.05) and abs(y0 + y1) < 2 * h_min
     assert "t = 0.02" in left.get_title() and "t = 0.02" in right.get_title()
     assert _image(save(fig, tmp_path / "m.png", dpi=50)) == ((420, 210), 1)
+
+
+def test_overlay_row_pairs_only_times_both_runs_stored(runs):
+    from dataclasses import replace
+
+    from phasetumour.graphics.gallery import shape_figure
+    from phasetumour.io import read_run
+
+    pf, pm = (read_run(p) for p in runs)
+    # the parametric run as the same scenario, stopped after t = 0.01
+    pm = replace(pm, scenario=replace(pm.scenario, name=pf.scenario.name),
+                 snapshots=pm.snapshots[:2])
+    fig = shape_figure([("pf", pf), ("pm", pm)],
+                       figure_times={pf.scenario.name: (0.0, 0.01, 0.02)})
+    rows = fig.axes[0].get_subplotspec().get_gridspec().get_geometry()[0]
+    assert rows == 3
+    titled = [ax.get_title() for ax in fig.axes if ax.axison and ax.get_title()]
+    # pf: three panels; pm: its two; the overlay: the two times both stored
+    assert titled == ["t = 0", "t = 0.01", "t = 0.02", "t = 0", "t = 0.01", "t = 0", "t = 0.01"]

@@ -78,6 +78,10 @@ def radial_figure(entries):
     return fig
 
 
+def _same_time(a, b):
+    return abs(a - b) <= 1e-6 * max(1.0, abs(b))
+
+
 def shape_figure(rows, times_count=4, figure_times=None):
     """``rows``: list of (title, RunFile); an overlay row is added for each scenario that
     ran with both solvers. ``figure_times`` maps a scenario name to the times to show
@@ -124,17 +128,22 @@ def shape_figure(rows, times_count=4, figure_times=None):
     for k, (name, pair) in enumerate(overlays):
         row = len(rows) + k
         pf, pm = pair["phase-field"], pair["parametric"]
-        sp, sm = pf.nearest(times_of[name]), pm.nearest(times_of[name])
+        # only the times both runs stored: a run that stopped early has no later ones
+        pairs = [(pf.nearest([t])[0], pm.nearest([t])[0]) for t in times_of[name]]
+        pairs = [(a, b) for t, (a, b) in zip(times_of[name], pairs)
+                 if _same_time(a.t, t) and _same_time(b.t, t)]
+        if not pairs:
+            continue
         box = box_of(pf)
         (xlim, ylim), _ = frame[name]
-        for col, (a, b) in enumerate(zip(sp, sm)):
+        for col, (a, b) in enumerate(pairs):
             ax = axes[row, col]
             ax.set_axis_on()
             image = panels.draw_phi(ax, a, box)
             panels.draw_interface(ax, b, None, color="white", lw=1.0)
             panels.finish_axis(ax, xlim, ylim, f"t = {a.t:g}")
         axes[row, 0].set_ylabel(f"{name}\nphi, polygon (white)", fontsize=8)
-        fig.colorbar(image, ax=list(axes[row, :len(sp)]), shrink=0.85, label="phi")
+        fig.colorbar(image, ax=list(axes[row, :len(pairs)]), shrink=0.85, label="phi")
     return fig
 
 
