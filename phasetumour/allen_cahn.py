@@ -37,6 +37,11 @@ def check_time_step(dt, epsilon, b):
             "monotone only when dt < epsilon^2/b")
 
 
+def bulk_bound(alpha, b, epsilon, coupling):
+    """:attr:`AllenCahn.bulk_bound` for these parameters."""
+    return -4.0 * alpha * b / (np.pi * epsilon) if coupling == "paper" else -np.inf
+
+
 class AllenCahn:
     r"""Projected SOR solver of the Allen-Cahn VI on a quadtree.
 
@@ -76,6 +81,25 @@ class AllenCahn:
         coupling = 4.0 * self.b * self.epsilon / h**2
         rho = coupling / (self.epsilon / self.dt - self.b / self.epsilon + coupling)
         return 2.0 / (1.0 + np.sqrt(1.0 - rho**2))
+
+    @property
+    def bulk_bound(self):
+        r"""The lowest pressure at which :math:`\varphi = 1` stays the solution in the
+        bulk of the tissue.
+
+        At a cell whose neighbours are all 1 the residual of the VI at
+        :math:`\varphi^n = \varphi^{n+1} = 1` is :math:`r = -b/\varepsilon - f`. The
+        obstacle holds while :math:`r \le 0`; with the paper's forcing
+        :math:`f = \pi u/(4\alpha)` that is
+
+        .. math::
+            u \ge -\frac{4\alpha b}{\pi\varepsilon},
+
+        and below it :math:`\varphi` leaves 1 inside the tissue, far from the interface,
+        and the diffuse-domain pressure with it. The consistent forcing vanishes at
+        :math:`\varphi = \pm 1`, so it has no such bound (``-inf``).
+        """
+        return bulk_bound(self.alpha, self.b, self.epsilon, self.coupling)
 
     def forcing(self, u, phi_old):
         """The pressure term: :math:`\\pi u/(4\\alpha)` (paper) or

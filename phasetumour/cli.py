@@ -37,6 +37,7 @@ def _output_path(directory, name):
 def cmd_run(args):
     from .scenario import ScenarioError, load_scenario
     from .errors import SimulationError
+    from .io import read_history
     from .simulation import execute, prepare
 
     overrides = [*(args.set or ()), *([f"solver={args.solver}"] if args.solver else [])]
@@ -58,6 +59,7 @@ def cmd_run(args):
             else f"{int(last['vertices'])} vertices")
     print(f"{path}: {reason} at t = {state.t:g} after {state.step} steps, {size}, "
           f"radius {last['radius']:.6g}")
+    _warn(scenario, read_history(path))
     if reason == "interrupted":
         return 130
     if reason.startswith("error"):
@@ -79,6 +81,7 @@ def cmd_list(args):
 
 def cmd_show(args):
     from .io import read_history, read_scenario_text, summary
+    from .scenario import ScenarioError, loads_scenario
 
     if not Path(args.file).is_file():
         raise UserError(f"{args.file}: no such file")
@@ -91,7 +94,18 @@ def cmd_show(args):
     line = _radial_comparison(text, history)
     if line:
         print(line)
+    try:
+        _warn(loads_scenario(text), history)
+    except ScenarioError:  # summary() already said the file's scenario does not load
+        pass
     return 0
+
+
+def _warn(scenario, history):
+    from .diagnostics import warnings
+
+    for message in warnings(scenario, history):
+        print(f"phasetumour: warning: {message}", file=sys.stderr)
 
 
 def _radial_comparison(text, history):

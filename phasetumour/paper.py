@@ -24,7 +24,7 @@ interrupted gallery resumes where it stopped; ``--rerun`` runs everything afresh
 
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import SimulationError, UserError
@@ -44,6 +44,7 @@ class PaperRun:
     reason: str = ""
     seconds: float = 0.0
     steps: int = 0
+    warnings: list = field(default_factory=list)  # from phasetumour.diagnostics
 
 
 def quick_overrides(scenario, solver):
@@ -216,9 +217,11 @@ def main(args, runs_directory):
     index = draw_gallery([item for item in items if item.reason], out, args.quick)
     ran = [item for item in items if item.reason and item.reason != "done (reused)"]
     stopped = [item for item in items if item.reason and not item.reason.startswith("done")]
+    warned = [item for item in items if item.warnings]
     print(f"wrote {index}: {len(ran)} runs in {sum(i.seconds for i in ran):.0f} s, "
           f"{len(items) - len(ran)} reused"
-          + (f", {len(stopped)} stopped early (see the index)" if stopped else ""))
+          + (f", {len(stopped)} stopped early (see the index)" if stopped else "")
+          + (f", {len(warned)} with a warning (see the index)" if warned else ""))
     if interrupted:
         print("phasetumour: interrupted; the gallery shows the runs made so far",
               file=sys.stderr)

@@ -45,3 +45,4 @@ def execute(job, path, quiet=False):
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
                 SnapshotTracker(writer, stepper, scenario.output.snapshot_every)]
     return run(stepper, scenario.output.t_end, trackers, state=job.state)
+

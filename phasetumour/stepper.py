@@ -136,12 +136,16 @@ class PhaseFieldStepper:
 
     def diagnostics(self, state):
         """History row: t, area, perimeter, radius, the total curvature of the zero
-        contour, the right-hand side of the mass balance and solver counters."""
+        contour, the right-hand side of the mass balance, the least pressure where
+        phi = 1 (``u_min``) and solver counters."""
         area, perimeter, radius = measures(state.phi, state.grid.area, self.epsilon)
         curvature = total_curvature(state.grid, state.phi)
         rhs = mass_balance_rhs(area, perimeter, self.model, curvature)
+        bulk = state.phi >= 1.0
+        # against AllenCahn.bulk_bound: below it the paper's scheme leaves phi = 1 inside
+        u_min = float(state.u[bulk].min()) if np.any(bulk) else np.nan
         return {"t": state.t, "area": area, "perimeter": perimeter, "radius": radius,
-                "curvature_integral": curvature, "mass_rhs": rhs,
+                "curvature_integral": curvature, "mass_rhs": rhs, "u_min": u_min,
                 "cells": float(state.grid.n_cells),
                 "pressure_iterations": float(self.last["pressure_iterations"]),
                 "ac_sweeps": float(self.last["ac_sweeps"])}

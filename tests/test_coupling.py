@@ -56,3 +56,55 @@ def test_mass_balance_of_an_ellipse_without_curvature_in_the_robin_condition():
     print(f"ellipse-a1-g0.1: mean relative mass residual over [0.1, 0.5] {relative:.2e}")
     assert np.all(memory.column("curvature_integral") == pytest.approx(-2 * np.pi))
     assert relative < 0.02
+
+
+@pytest.mark.parametrize("coupling", ["paper", "consistent"])
+def test_paper_coupling_leaves_the_obstacle_inside_the_tissue_below_its_bound(coupling):
+    """alpha = beta = 0.1, epsilon = 0.1: the paper's forcing pi u/(4 alpha) keeps phi = 1
+    in the bulk only while u >= -4 alpha b/(pi epsilon) = -0.127, and the radial pressure
+    inside is near u(R) - R^2/4 = -0.48. The consistent forcing vanishes at phi = 1."""
+    from phasetumour.diagnostics import warnings
+
+    overrides = [f"phase_field.coupling={coupling}", "phase_field.epsilon=0.1",
+                 "phase_field.h_fine=0.03", "phase_field.h_interior=0.1",
+                 "phase_field.dt=0.002"]
+    scenario = load_scenario(RUNS / "radial-a0.1-b0.1.toml", overrides=overrides, t_end=0.1)
+    job = prepare(scenario)
+    memory = MemoryTracker(job.stepper)
+    state, reason = run(job.stepper, 0.1, [memory], state=job.state)
+    assert reason == "done"
+    history = {k: memory.column(k) for k in ("t", "u_min")}
+    bound = job.stepper.allen_cahn.bulk_bound
+    grid, phi = state.grid, state.phi
+    # cells with |phi| < 1 against the band of a sin profile: pi epsilon |Gamma|
+    band = float(grid.area[np.abs(phi) < 1].sum())
+    expected = np.pi * 0.1 * 2 * np.pi * memory.column("radius")[-1]
+    print(f"{coupling}: u_min {history['u_min'].min():.3f} (bound {bound:.3f}), "
+          f"band area {band:.3f} against {expected:.3f}")
+    if coupling == "paper":
+        assert bound == pytest.approx(-4 * 0.1 * 0.1 / (np.pi * 0.1))
+        assert "from t = 0 the pressure" in warnings(scenario, history)[0]
+        # phi sinks inside until the pressure is lifted to the bound: the flat pressure
+        # of such runs
+        assert history["u_min"][-1] == pytest.approx(bound, rel=0.05)
+        assert band > 2 * expected
+    else:
+        assert bound == -np.inf and warnings(scenario, history) == []
+        assert history["u_min"].min() < -0.4  # the same pressure, and phi stays 1 under it
+        assert band == pytest.approx(expected, rel=0.15)
+
+
+def test_run_and_show_warn_when_the_paper_coupling_passes_its_bulk_bound(tmp_path, capsys):
+    from phasetumour.cli import main
+
+    argv = ["run", str(RUNS / "radial-a0.1-b0.1.toml"), "--out", str(tmp_path), "--quiet",
+            "--t-end", "0.004", "--set", "output.snapshot_every=0.002"]
+    coarse = ["--set", "phase_field.epsilon=0.1", "--set", "phase_field.h_fine=0.03",
+              "--set", "phase_field.h_interior=0.1", "--set", "phase_field.dt=0.002"]
+    assert main(argv + coarse) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("phasetumour: warning: from t = 0 ")
+    assert main(["show", str(tmp_path / "radial-a0.1-b0.1.h5")]) == 0
+    assert "coupling = \"consistent\"" in capsys.readouterr().err
+    assert main(argv + coarse + ["--set", "phase_field.coupling=consistent"]) == 0
+    assert capsys.readouterr().err == ""

@@ -20,6 +20,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..diagnostics import warnings
 from ..io import read_run
 from ..model import Model, radial_pressure
 from . import meshes, panels
@@ -189,7 +190,10 @@ def write_index(out, figures, quick):
             parts.append(f"<tr><td title='{html.escape(sc.description)}'>"
                          f"{html.escape(sc.name)}</td><td>{item.solver}</td>"
                          f"<td>{_parameters(sc)}</td><td>{item.steps}</td>"
-                         f"<td>{item.seconds:.0f} s</td><td>{html.escape(item.reason)}</td></tr>")
+                         f"<td>{item.seconds:.0f} s</td><td>{html.escape(item.reason)}"
+                         + "".join(f"<br><b>warning</b>: {html.escape(w)}"
+                                   for w in item.warnings)
+                         + "</td></tr>")
         parts.append("</table>")
     parts.append("</body></html>")
     path = Path(out) / "index.html"
@@ -207,6 +211,8 @@ def draw_gallery(items, out, quick, log=print):
     figures = []
     for label, group in by_label.items():
         runs = [read_run(item.path) for item in group]
+        for item, run in zip(group, runs):
+            item.warnings = warnings(run.scenario, run.history)
         runs = [r for r in runs if r.snapshots]
         if not runs:
             continue

@@ -1,0 +1,25 @@
+"""Checks of a finished run against the conditions its scheme needs, from its history."""
+
+import numpy as np
+
+from .allen_cahn import bulk_bound
+
+
+def warnings(scenario, history):
+    """One-line warnings about a finished run from its history (a dict of arrays).
+
+    The only one so far: with the paper's coupling, the pressure fell below
+    :attr:`~phasetumour.allen_cahn.AllenCahn.bulk_bound` where phi = 1, so from then on
+    phi left 1 inside the tissue and the run no longer approximates the model.
+    """
+    if scenario.solver != "phase-field" or "u_min" not in history:
+        return []
+    m, pf = scenario.model, scenario.phase_field
+    bound = bulk_bound(m["alpha"], m["beta"] + m["gamma"], pf.epsilon, pf.coupling)
+    below = np.flatnonzero(history["u_min"] < bound)
+    if below.size == 0:
+        return []
+    return [f"from t = {history['t'][below[0]]:g} the pressure where phi = 1 fell below "
+            f"-4 alpha (beta + gamma) / (pi epsilon) = {bound:.3g} (to "
+            f"{np.nanmin(history['u_min']):.3g}), where the paper coupling lets phi leave 1 "
+            "inside the tissue; use coupling = \"consistent\" or a smaller epsilon"]
