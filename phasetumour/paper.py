@@ -18,8 +18,9 @@ parametric             dt = min(max(dt, 5e-3), 10 dt), vertices = max(N/2, min(N
 
 A run that its solver stops (a tissue that vanishes, a front that would cross itself)
 keeps its file and appears in the gallery with how it ended. A run file that already
-finished with the same scenario text (the same settings) is reused, not run again, so an
-interrupted gallery resumes where it stopped; ``--rerun`` runs everything afresh.
+ended by itself (reached t_end, or was stopped by its solver) with the same settings is
+reused, not run again, so an interrupted gallery resumes where it stopped; ``--rerun``
+runs everything afresh.
 """
 
 import sys
@@ -127,16 +128,24 @@ def plan(files, out, quick=False):
 
 
 def finished(path, scenario):
-    """``(steps, wall seconds)`` of ``path`` if it is a run of ``scenario`` that ran to
-    its end, else None. Scenarios that differ only in how the paper shows them
-    (:data:`~phasetumour.scenario.PRESENTATION_KEYS`) are the same run."""
+    """``(steps, wall seconds, how it ended)`` of ``path`` if it is a run of ``scenario``
+    that ended by itself, else None.
+
+    A run ends by itself when it reached t_end (``"done"``) or its solver stopped it
+    (``"error: ..."``: the tissue vanished, the front would cross itself), which a rerun
+    would only repeat; an interrupted or crashed run is run again. Scenarios that differ
+    only in how the paper shows them (:data:`~phasetumour.scenario.PRESENTATION_KEYS`)
+    are the same run.
+    """
     import h5py
 
     try:
         with h5py.File(path, "r") as f:
-            if (str(f.attrs.get("ended")) == "done" and simulation_text(
+            ended = str(f.attrs.get("ended"))
+            if ((ended == "done" or ended.startswith("error:")) and simulation_text(
                     str(f.attrs.get("scenario"))) == simulation_text(scenario.text)):
-                return f["history/t"].shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0))
+                return (f["history/t"].shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0)),
+                        ended)
     except (OSError, KeyError, ValueError):  # ValueError: not TOML, from another program
         pass
     return None
@@ -148,8 +157,8 @@ def run_all(runs, quiet=False, log=print, rerun=False):
     for k, item in enumerate(runs, 1):
         previous = None if rerun else finished(item.path, item.scenario)
         if previous is not None:
-            item.reason = "done (reused)"
-            item.steps, item.seconds = previous
+            item.steps, item.seconds, ended = previous
+            item.reason = f"{ended} (reused)"
             log(f"[{k}/{len(runs)}] {item.scenario.name} ({item.solver}): reusing {item.path}")
             continue
         log(f"[{k}/{len(runs)}] {item.scenario.name} ({item.solver}) -> {item.path}")
@@ -215,7 +224,7 @@ def main(args, runs_directory):
     items = run_all(planned, quiet=args.quiet, rerun=args.rerun)
     interrupted = any(item.reason == "interrupted" for item in items)
     index = draw_gallery([item for item in items if item.reason], out, args.quick)
-    ran = [item for item in items if item.reason and item.reason != "done (reused)"]
+    ran = [item for item in items if item.reason and not item.reason.endswith("(reused)")]
     stopped = [item for item in items if item.reason and not item.reason.startswith("done")]
     warned = [item for item in items if item.warnings]
     print(f"wrote {index}: {len(ran)} runs in {sum(i.seconds for i in ran):.0f} s, "

@@ -112,3 +112,24 @@ def test_quick_snapshots_of_both_solvers_share_their_times(tmp_path):
         dt = sc.phase_field.dt if item.solver == "phase-field" else sc.parametric.dt
         steps = sc.output.snapshot_every / dt
         assert abs(steps - round(steps)) < 1e-9
+
+
+def test_a_run_its_solver_stopped_is_reused_not_run_again(tmp_path, capsys):
+    """The alpha = 0.1, gamma = 1 ellipse shrinks away (Q^2 < 2 gamma): the parametric
+    solver stops it, and a second gallery call keeps that file and says how it ended."""
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    text = (RUNS / "ellipse-a0.1-g1.toml").read_text().replace(
+        'paper_solvers = ["phase-field", "parametric"]', 'paper_solvers = ["parametric"]')
+    (runs / "ellipse-a0.1-g1.toml").write_text(text)
+    out = tmp_path / "gallery"
+    argv = ["paper", "--quick", "--runs", str(runs), "--out", str(out), "--quiet"]
+    assert main(argv) == 0
+    assert "1 stopped early" in capsys.readouterr().out
+    run_file = out / "runs-quick" / "ellipse-a0.1-g1-parametric.h5"
+    stamp = run_file.stat().st_mtime_ns
+    assert main(argv) == 0
+    assert "0 runs in 0 s, 1 reused, 1 stopped early" in capsys.readouterr().out
+    assert run_file.stat().st_mtime_ns == stamp
+    index = (out / "index.html").read_text()
+    assert re.search(r"<td>error: [^<]*cells of the bulk grid[^<]*\(reused\)", index)
