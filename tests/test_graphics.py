@@ -173,11 +173,11 @@ def test_mesh_figure_windows_both_meshes_on_the_interface_tip(runs, tmp_path):
     fig = mesh_figure(pf, pm)
     left, right = fig.axes[:2]
     # the radial tissue's rightmost point is (R, 0) with R = 1.5 + O(t): the window is
-    # centred there, 20 of the finest cells (0.05 / 2^k) either side
+    # centred there, 50 of the finest cells (0.05 / 2^k) either side
     h_min = float(np.min(pf.snapshots[-1]["h"]))
     for ax in (left, right):
         (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
-        assert x1 - x0 == pytest.approx(40 * h_min) and y1 - y0 == pytest.approx(40 * h_min)
+        assert x1 - x0 == pytest.approx(100 * h_min) and y1 - y0 == pytest.approx(100 * h_min)
         assert 0.5 * (x0 + x1) == pytest.approx(1.5, abs=0.05) and abs(y0 + y1) < 2 * h_min
     assert "t = 0.02" in left.get_title() and "t = 0.02" in right.get_title()
     assert _image(save(fig, tmp_path / "m.png", dpi=50)) == ((420, 210), 1)

@@ -33,7 +33,8 @@ def mesh_figure(pf, pm, t=None, half_width=None):
     pf, pm : RunFile
         The phase-field and the parametric run of one scenario.
     half_width : float, optional
-        Half the side of the window; default 40 of the finest phase-field cells.
+        Half the side of the window; default 50 of the finest phase-field cells, enough
+        to show the fine band and the coarser cells on both sides of it.
 
     Raises
     ------
@@ -47,10 +48,11 @@ def mesh_figure(pf, pm, t=None, half_width=None):
     a, b = pf.nearest([t])[0], pm.nearest([t])[0]
     box = box_of(pf)
     if half_width is None:
-        half_width = 20 * float(np.min(a["h"]))
+        half_width = 50 * float(np.min(a["h"]))
     xlim, ylim = window(a, box, half_width)
     fig, (left, right) = plt.subplots(1, 2, figsize=(8.4, 4.2), constrained_layout=True)
-    panels.draw_phi(left, a, box, grid=True)
+    panels.draw_phi(left, a, box)
+    panels.draw_cells(left, a, color="k", lw=0.3)
     panels.finish_axis(left, xlim, ylim, f"phase field, t = {a.t:g}: quadtree leaves")
     panels.draw_cells(right, b, lw=0.3)
     panels.draw_interface(right, b, None, color="tab:red", lw=1.0)
