@@ -116,35 +116,41 @@ def shape_figure(rows, times_count=4, figure_times=None):
         frame[name] = (panels.limits(snaps, max(boxes) if boxes else None),
                        panels.u_range(snaps))
     for row, (title, run) in enumerate(rows):
-        snaps = run.nearest(times_of[run.scenario.name])
         box = box_of(run)
         (xlim, ylim), (vmin, vmax) = frame[run.scenario.name]
-        for col, snap in enumerate(snaps):
+        last = run.snapshots[-1].t
+        for col, t in enumerate(times_of[run.scenario.name]):
             ax = axes[row, col]
+            if t > last and not _same_time(last, t):  # the run stopped before t
+                ax.text(0.5, 0.5, f"t = {t:g}: not reached\n(the run ends at t = {last:g})",
+                        ha="center", va="center", fontsize=8, transform=ax.transAxes)
+                continue
+            snap = run.nearest([t])[0]
             ax.set_axis_on()
             image = panels.draw_u(ax, snap, box, vmin, vmax)
             panels.finish_axis(ax, xlim, ylim, f"t = {snap.t:g}")
         axes[row, 0].set_ylabel(title, fontsize=8)
-        fig.colorbar(image, ax=list(axes[row, :len(snaps)]), shrink=0.85, label="u")
+        fig.colorbar(image, ax=list(axes[row, :]), shrink=0.85, label="u")
     for k, (name, pair) in enumerate(overlays):
         row = len(rows) + k
         pf, pm = pair["phase-field"], pair["parametric"]
         # only the times both runs stored: a run that stopped early has no later ones
-        pairs = [(pf.nearest([t])[0], pm.nearest([t])[0]) for t in times_of[name]]
-        pairs = [(a, b) for t, (a, b) in zip(times_of[name], pairs)
-                 if _same_time(a.t, t) and _same_time(b.t, t)]
+        pairs = [(col, pf.nearest([t])[0], pm.nearest([t])[0])
+                 for col, t in enumerate(times_of[name])]
+        pairs = [(col, a, b) for col, a, b in pairs
+                 if _same_time(a.t, times_of[name][col]) and _same_time(b.t, a.t)]
         if not pairs:
             continue
         box = box_of(pf)
         (xlim, ylim), _ = frame[name]
-        for col, (a, b) in enumerate(pairs):
+        for col, a, b in pairs:
             ax = axes[row, col]
             ax.set_axis_on()
             image = panels.draw_phi(ax, a, box)
             panels.draw_interface(ax, b, None, color="white", lw=1.0)
             panels.finish_axis(ax, xlim, ylim, f"t = {a.t:g}")
         axes[row, 0].set_ylabel(f"{name}\nphi, polygon (white)", fontsize=8)
-        fig.colorbar(image, ax=list(axes[row, :len(pairs)]), shrink=0.85, label="phi")
+        fig.colorbar(image, ax=list(axes[row, :]), shrink=0.85, label="phi")
     return fig
 
 
