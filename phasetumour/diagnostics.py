@@ -20,6 +20,6 @@ def warnings(scenario, history):
     if below.size == 0:
         return []
     return [f"from t = {history['t'][below[0]]:g} the pressure where phi = 1 fell below "
-            f"-4 alpha (beta + gamma) / (pi epsilon) = {bound:.3g} (to "
-            f"{np.nanmin(history['u_min']):.3g}), where the paper coupling lets phi leave 1 "
+            f"-4 alpha (beta + gamma) / (pi epsilon) = {bound:.4g} (to "
+            f"{np.nanmin(history['u_min']):.4g}), where the paper coupling lets phi leave 1 "
             "inside the tissue; use coupling = \"consistent\" or a smaller epsilon"]
