@@ -96,7 +96,7 @@ def cmd_show(args):
         print(line)
     try:
         _warn(loads_scenario(text), history)
-    except ScenarioError:  # summary() already said the file's scenario does not load
+    except ScenarioError:  # a file from an older scenario format: nothing to check
         pass
     return 0
 

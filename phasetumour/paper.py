@@ -132,8 +132,9 @@ def finished(path, scenario):
     that ended by itself, else None.
 
     A run ends by itself when it reached t_end (``"done"``) or its solver stopped it
-    (``"error: ..."``: the tissue vanished, the front would cross itself), which a rerun
-    would only repeat; an interrupted or crashed run is run again. Scenarios that differ
+    (``"error: ..."``: the tissue vanished, the front would cross itself or reach the
+    edge of D, a solver did not converge), which a rerun of the same code would only
+    repeat (after a fix, ``--rerun``); an interrupted or crashed run is run again. Scenarios that differ
     only in how the paper shows them (:data:`~phasetumour.scenario.PRESENTATION_KEYS`)
     are the same run.
     """

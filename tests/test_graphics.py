@@ -194,9 +194,13 @@ def test_overlay_row_pairs_only_times_both_runs_stored(runs):
     pm = replace(pm, scenario=replace(pm.scenario, name=pf.scenario.name),
                  snapshots=pm.snapshots[:2])
     fig = shape_figure([("pf", pf), ("pm", pm)],
-                       figure_times={pf.scenario.name: (0.0, 0.01, 0.02)})
-    rows = fig.axes[0].get_subplotspec().get_gridspec().get_geometry()[0]
-    assert rows == 3
-    titled = [ax.get_title() for ax in fig.axes if ax.axison and ax.get_title()]
-    # pf: three panels; pm: its two; the overlay: the two times both stored
-    assert titled == ["t = 0", "t = 0.01", "t = 0.02", "t = 0", "t = 0.01", "t = 0", "t = 0.01"]
+                       figure_times={pf.scenario.name: (0.0, 0.02)})
+    grid = fig.axes[0].get_subplotspec().get_gridspec()
+    assert grid.get_geometry() == (3, 2)
+    panels = {(ax.get_subplotspec().rowspan.start, ax.get_subplotspec().colspan.start): ax
+              for ax in fig.axes if ax.get_subplotspec() is not None}
+    titles = {k: ax.get_title() for k, ax in panels.items() if ax.axison}
+    # pf at both times; pm at t = 0 only, with its t = 0.02 a labelled blank (not its
+    # t = 0.01 snapshot); the overlay only where both stored the time
+    assert titles == {(0, 0): "t = 0", (0, 1): "t = 0.02", (1, 0): "t = 0", (2, 0): "t = 0"}
+    assert "t = 0.02: not reached" in panels[(1, 1)].texts[0].get_text()

@@ -84,7 +84,8 @@ def test_paper_reuses_a_finished_identical_run(tmp_path, capsys):
     assert "done (reused)" in (out / "index.html").read_text()
     # how the paper shows the run is not part of the simulation
     (runs / "ellipse-a0.1-b1.toml").write_text(text.replace(
-        "figure_times = [0.0, 7.0", "figure_times = [0.0, 1.0, 7.0"))
+        'description = "', 'description = "edited: ').replace(
+        'figure = "image_a01b10_new"', 'figure = "renamed"'))
     assert main(argv) == 0
     assert run_file.stat().st_mtime_ns == stamp
     (runs / "ellipse-a0.1-b1.toml").write_text(text.replace("vertices = 220", "vertices = 200"))

@@ -4,7 +4,8 @@ Layouts follow the paper's figures:
 
 - radial figures (``f:radial``, ``f:radial2``): a column per parameter set, the radius
   against time above (parametric red, phase field black, the consistent-coupling twin
-  grey, the exact solution as blue dots) and u along a ray at the last time below;
+  grey, the exact solution as blue dots) and u along a ray below, at the last time
+  every run of the column reached;
 - shape figures: a row of pressure panels per scenario and solver at the times of the
   paper's figure (the scenario's ``figure_times``) or else four common times, and where
   both solvers ran, a last row with the phase field in red and blue and the
@@ -99,7 +100,8 @@ def shape_figure(rows, times_count=4, figure_times=None):
         if len(runs) == 2 and not common:  # no common time: no overlay, own times
             overlays = [(n, p) for n, p in overlays if n != name]
         wanted = list(figure_times.get(name, runs[0].scenario.figure_times))
-        # a run shortened with --t-end cannot show the paper's times: spread its own
+        # a scenario shortened (run --t-end) to before the paper's last time: spread
+        # over its own snapshots; a run that stopped early shows "not reached" panels
         reached = wanted and wanted[-1] <= runs[0].scenario.output.t_end * (1 + 1e-9)
         times_of[name] = (wanted if reached else
                           spread(common or [s.t for s in runs[0].snapshots], times_count))
@@ -119,18 +121,22 @@ def shape_figure(rows, times_count=4, figure_times=None):
         box = box_of(run)
         (xlim, ylim), (vmin, vmax) = frame[run.scenario.name]
         last = run.snapshots[-1].t
+        image = None
         for col, t in enumerate(times_of[run.scenario.name]):
             ax = axes[row, col]
             if t > last and not _same_time(last, t):  # the run stopped before t
-                ax.text(0.5, 0.5, f"t = {t:g}: not reached\n(the run ends at t = {last:g})",
-                        ha="center", va="center", fontsize=8, transform=ax.transAxes)
+                # the row's label is on a hidden axis when no panel is drawn: repeat it
+                ax.text(0.5, 0.5, f"{title}\nt = {t:g}: not reached\n"
+                        f"(the run ends at t = {last:g})", ha="center", va="center",
+                        fontsize=8, transform=ax.transAxes)
                 continue
             snap = run.nearest([t])[0]
             ax.set_axis_on()
             image = panels.draw_u(ax, snap, box, vmin, vmax)
             panels.finish_axis(ax, xlim, ylim, f"t = {snap.t:g}")
         axes[row, 0].set_ylabel(title, fontsize=8)
-        fig.colorbar(image, ax=list(axes[row, :]), shrink=0.85, label="u")
+        if image is not None:
+            fig.colorbar(image, ax=list(axes[row, :]), shrink=0.85, label="u")
     for k, (name, pair) in enumerate(overlays):
         row = len(rows) + k
         pf, pm = pair["phase-field"], pair["parametric"]
@@ -229,8 +235,9 @@ def draw_gallery(items, out, quick, log=print):
         log(f"wrote {png}")
         figures.append((label, png, group))
         by_solver = {run.solver: run for run in runs}
-        if label == meshes.SOURCE and len(by_solver) == 2 and matching_times(*runs):
-            fig = meshes.mesh_figure(by_solver["phase-field"], by_solver["parametric"])
+        pair = (by_solver.get("phase-field"), by_solver.get("parametric"))
+        if label == meshes.SOURCE and None not in pair and matching_times(*pair):
+            fig = meshes.mesh_figure(*pair)
             fig.suptitle(f"{meshes.LABEL} (the runs of {label})", fontsize=11)
             png = save(fig, Path(out) / "f_meshes.png", dpi=90)
             log(f"wrote {png}")

@@ -20,7 +20,10 @@ SOURCE = "image_a10b01_old"  # the paper shows the meshes of this figure's runs 
 
 def window(snapshot, box, half_width):
     """(xlim, ylim) of a square of ``half_width`` about the interface's rightmost point."""
-    points = np.vstack(panels.interface_lines(snapshot, box))
+    lines = panels.interface_lines(snapshot, box)
+    if not lines:  # no tissue left: centre on the origin
+        return (-half_width, half_width), (-half_width, half_width)
+    points = np.vstack(lines)
     x, y = points[np.argmax(points[:, 0])]
     return (x - half_width, x + half_width), (y - half_width, y + half_width)
 

@@ -95,8 +95,9 @@ class Scenario:
         phasetumour paper`` runs each of them.
     figure_times : tuple of float
         The times the paper's figure shows (increasing), or empty. The gallery shows
-        them when the run reaches the last one; otherwise (a run shortened with
-        ``--t-end``, or no times given) it spreads its panels over the stored snapshots.
+        them when the scenario's ``output.t_end`` reaches the last one (a time the run
+        stopped before is a blank panel); otherwise, or with no times given, it spreads
+        its panels over the stored snapshots.
     model : dict
         Floats ``Q``, ``alpha``, ``beta``, ``gamma`` (gamma filled in).
     initial : dict
