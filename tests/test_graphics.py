@@ -204,3 +204,16 @@ def test_overlay_row_pairs_only_times_both_runs_stored(runs):
     # t = 0.01 snapshot); the overlay only where both stored the time
     assert titles == {(0, 0): "t = 0", (0, 1): "t = 0.02", (1, 0): "t = 0", (2, 0): "t = 0"}
     assert "t = 0.02: not reached" in panels[(1, 1)].texts[0].get_text()
+
+
+def test_a_row_with_no_time_reached_is_labelled_not_drawn(runs):
+    from dataclasses import replace
+
+    from phasetumour.graphics.gallery import shape_figure
+    from phasetumour.io import read_run
+
+    pf = read_run(runs[0])
+    stopped = replace(pf, snapshots=pf.snapshots[:1])  # as if it ended at t = 0
+    fig = shape_figure([("pf", stopped)], figure_times={pf.scenario.name: (0.02,)})
+    assert len(fig.axes) == 1 and not fig.axes[0].axison  # no panel, no colour bar
+    assert fig.axes[0].texts[0].get_text().startswith("pf\nt = 0.02: not reached")
