@@ -3,6 +3,7 @@
 import numpy as np
 
 from .allen_cahn import bulk_bound
+from .model import Model
 
 
 def warnings(scenario, history):
@@ -14,8 +15,8 @@ def warnings(scenario, history):
     """
     if scenario.solver != "phase-field" or "u_min" not in history:
         return []
-    m, pf = scenario.model, scenario.phase_field
-    bound = bulk_bound(m["alpha"], m["beta"] + m["gamma"], pf.epsilon, pf.coupling)
+    model, pf = Model(**scenario.model), scenario.phase_field
+    bound = bulk_bound(model.alpha, model.b, pf.epsilon, pf.coupling)
     below = np.flatnonzero(history["u_min"] < bound)
     if below.size == 0:
         return []
