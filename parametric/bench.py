@@ -10,12 +10,16 @@ Three measurements, in one invocation so that their timings compare:
    and the spacing control (with the self-intersection test);
 3. the radial case for a few steps at h_bulk = 0.1, 0.05, 0.025, 0.0125: cells, seconds
    per step, the growth per halving and the fitted exponent p of time ~ cells^p (the aim
-   is p <= 1: linear in the inside and cut cells).
+   is p <= 1: linear in the inside and cut cells);
+4. the cut-cell geometry alone on an 800-vertex star, by the edge integrals of
+   :mod:`parametric.cutcell` and by the shapely clipping of the reference
+   :mod:`parametric.cutcell_shapely`: median milliseconds of each and their ratio.
 
 Timings are only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
 """
 
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -26,12 +30,16 @@ from phasetumour.simulation import prepare
 from phasetumour.timeloop import run
 from phasetumour.trackers import ProgressTracker, StepClockTracker
 
+from .cutcell import cut_cells
+from .cutcell_shapely import cut_cells_shapely
 from .simulation import TIMED
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 CASES = (("radial-a1-b0.1", None), ("ellipse-a0.1-b1", 1.0))
 SCALING_H = (0.1, 0.05, 0.025, 0.0125)
 SCALING_STEPS = 40
+GEOMETRY_H = (0.05, 0.025)
+GEOMETRY_REPEATS = 11
 
 
 def _sizes(state):
@@ -54,6 +62,21 @@ def measure(scenario, quiet=False):
             "cells": int(clock.median("cells")), "final_cells": int(state.solution.x.size),
             "seconds_per_step": clock.median("seconds"),
             "split": {k: stepper.timings[k] / state.step for k in TIMED}}
+
+
+def geometry_medians(h, vertices=800, repeats=GEOMETRY_REPEATS):
+    """Median seconds of :func:`cut_cells` and :func:`cut_cells_shapely` on the star
+    r = 1.5 (1 + 0.2 cos 3 theta), interleaved so that both see the same machine."""
+    theta = np.linspace(0.0, 2.0 * np.pi, vertices, endpoint=False)
+    r = 1.5 * (1.0 + 0.2 * np.cos(3.0 * theta))
+    X = np.column_stack([r * np.cos(theta), r * np.sin(theta)])
+    times = {cut_cells: [], cut_cells_shapely: []}
+    for _ in range(repeats):
+        for method, seconds in times.items():
+            start = time.perf_counter()
+            method(X, h)
+            seconds.append(time.perf_counter() - start)
+    return {m.__name__: float(np.median(s)) for m, s in times.items()}
 
 
 def _load(name, t_end, h_bulk=None):
@@ -93,11 +116,18 @@ def main(json_output=False, t_end=None, quiet=False):
               f"{split}")
     print(f"time per step ~ cells^{exponent:.2f} (cells grow "
           f"{np.exp(np.mean(np.diff(np.log(cells)))):.1f}x per halving of h_bulk)")
+    geometry = {h: geometry_medians(h) for h in GEOMETRY_H}
+    print(f"\ncut-cell geometry of an 800-vertex star, median of {GEOMETRY_REPEATS}")
+    print(f"{'h':>7} {'edge integrals ms':>17} {'shapely ms':>10} {'ratio':>6}")
+    for h, g in geometry.items():
+        print(f"{h:>7g} {1e3 * g['cut_cells']:>17.2f} {1e3 * g['cut_cells_shapely']:>10.2f} "
+              f"{g['cut_cells_shapely'] / g['cut_cells']:>6.1f}")
     if json_output:
         print(json.dumps({"cases": {k: {key: r[key] for key in ("steps", "vertices", "cells",
                                                                 "seconds_per_step", "split")}
                                     for k, r in cases.items()},
                           "scaling": {"h_bulk": list(SCALING_H), "cells": cells.tolist(),
                                       "seconds_per_step": seconds.tolist(),
-                                      "exponent": exponent}}))
+                                      "exponent": exponent},
+                          "geometry": {str(h): g for h, g in geometry.items()}}))
     return 0

@@ -5,7 +5,8 @@ bounds the domain :math:`\Omega`. A grid of square cells of side :math:`h` cover
 polygon's bounding box plus one cell on every side. For every cell :math:`C` that meets
 :math:`\Omega` with positive area the geometry records
 
-- its area fraction :math:`\theta_C = |\Omega \cap C| / h^2 \in (0, 1]`,
+- its area fraction :math:`\theta_C = |\Omega \cap C| / h^2 \in (0, 1]` and the centroid
+  of :math:`\Omega \cap C`,
 - the apertures of its four faces, :math:`a_F = |\Omega \cap F| / h \in [0, 1]`,
 - the boundary pieces :math:`\Gamma \cap C`: every polygon edge clipped to the cell, with
   its length, midpoint, outward unit normal :math:`\nu`, the index :math:`e` of the edge and
@@ -13,23 +14,39 @@ polygon's bounding box plus one cell on every side. For every cell :math:`C` tha
   the vertices and linear along edges is
   :math:`g(\text{midpoint}) = (1 - t)\,g_e + t\,g_{e+1}`.
 
-All clipping is done by shapely 2's vectorised GEOS functions (``shapely.box``,
-``shapely.intersection``, ``shapely.area``, ``shapely.length``, ``shapely.centroid``,
-``shapely.contains_xy``); nothing is clipped by hand:
+Nothing is clipped. Every edge is cut at the grid lines it crosses, and each sub-segment,
+lying in one cell, contributes exact line integrals (in cell units, with
+:math:`(X, Y)` measured from the cell's lower-left corner):
 
-- pieces: each edge, cut into sub-segments no longer than :math:`h`, is clipped against the
-  few cells of each sub-segment's index bounding box (a per-edge cell walk);
-- cut cells (those holding a piece): the polygon is clipped down a quadtree of tiles to
-  each cut cell grown by :math:`h/2`, then to the cell itself (area, centroid); every clip
-  works on a small local polygon, so the cost is O(N log N + cut cells), not O(N) per cell;
-- faces of cut cells: the face segment clipped by its cell's grown tile, in whose interior
-  it lies (a face lying *on* a clip boundary would make its length hinge on round-off);
-- all other cells are wholly inside or outside: ``shapely.contains_xy`` at the centre.
+- areas and first moments by Green's theorem along the columns,
 
-Measured (disc of radius 1.5, 400 vertices, 2 busy cores): 35-50 ms at :math:`h = 0.05`
-(2928 cells, 236 cut), 80-100 ms at :math:`h = 0.025` (11516 cells, 476 cut), most of it
-in GEOS overlays. ``shapely.clip_by_rect`` was 3 times faster but its output is not
-guaranteed valid, and the face clips need valid tiles.
+  .. math::
+
+      |\Omega \cap C| = -\oint_{\partial\Omega} \bigl(\min(\max(y, y_0), y_1) - y_0\bigr)\,dx
+      \quad\text{over } x \in [x_0, x_1],
+
+  so a sub-segment adds :math:`-\int Y\,dX` to its own cell and :math:`-\int dX` to every
+  cell below it in its column (a reversed cumulative sum); likewise
+  :math:`-\int XY\,dX`, :math:`-\tfrac12\int Y^2\,dX` for the moments;
+- apertures from the crossings of each grid line, :math:`|\Omega \cap F|` being the sum over
+  the crossings above the face's lower end of :math:`\pm(\min(y_c, y_1) - y_0)`, with the sign
+  of the boundary's direction (a top boundary runs in :math:`-x`). A crossing counts when
+  the edge's ends lie on either side in the half-open sense (:math:`x < k` or not), so a
+  vertex on a grid line is counted once.
+
+Vertices within ``SNAP`` cells of a grid line are moved onto it first, so an edge meant to
+lie on a grid line does (``v - origin`` is not exact in binary). A piece lying on a grid
+line belongs to the cell on the polygon's side, and the half-open rule's count of that face
+as open is taken back: it is boundary, not face.
+
+The cost is O(N + cells) in numpy. Measured by ``python -m phasetumour bench --solver
+parametric`` (800-vertex star, two other runs on the machine): 3.2 ms against 106 ms for
+the shapely clipping of :func:`parametric.cutcell_shapely.cut_cells_shapely` at
+:math:`h = 0.05`, 5.9 against 179 ms at :math:`h = 0.025`; 4 against 290 ms on the
+792-vertex front of the alpha = 1, gamma = 0.1 ellipse at t = 19. The clipping is kept as
+the readable reference: the two agree cell by cell to round-off, and on polygons with edges
+along grid lines this module satisfies the divergence theorem on every cell where the
+clipping misses a quarter or half of a face (tests/test_cutcell.py).
 """
 
 from __future__ import annotations
@@ -41,7 +58,16 @@ import shapely
 
 from .curve import edge_normals
 
-__all__ = ["CutCells", "cut_cells"]
+__all__ = ["CutCells", "cut_cells", "validated"]
+
+#: Sub-segments shorter than this (in cells) are dropped: the split of an edge at a grid
+#: corner leaves a zero-length one.
+TINY = 1e-12
+
+#: Vertices closer than this (in cells) to a grid line are moved onto it, so that an edge
+#: meant to lie on a grid line (v - origin is not exact in binary) is treated as lying on it.
+SNAP = 1e-9
+
 
 @dataclass
 class CutCells:
@@ -133,98 +159,131 @@ class CutCells:
         return a, b, np.concatenate([self.apertures[east, 1], self.apertures[north, 3]])
 
 
-def _box(i, j, origin, h):
-    x0 = origin[0] + i * h
-    y0 = origin[1] + j * h
-    return shapely.box(x0, y0, x0 + h, y0 + h)
+def validated(vertices, h):
+    """Check a polygon and a cell size; return them as arrays with the grid's placement.
 
+    Returns
+    -------
+    v : ndarray, shape (N, 2)
+    h : float
+    origin : ndarray, shape (2,)
+        Lower-left corner of cell (0, 0): one cell below the polygon's bounding box.
+    shape : tuple of int
+        ``(nx, ny)``, covering the bounding box plus one cell on every side.
 
-def _pieces(v, origin, h, shape):
-    """Boundary pieces: every edge clipped to every cell it crosses (length > 0).
-
-    Each edge is cut into sub-segments no longer than ``h``, each sub-segment is clipped
-    against the (at most 3 x 3) cells of its index bounding box by ``shapely.intersection``,
-    and the sub-pieces of one edge in one cell are joined again (the clip of a segment by a
-    convex cell is one segment, so the join has the same midpoint and length).
+    Raises
+    ------
+    ValueError
+        For a polygon that is not simple or not counter-clockwise, or ``h <= 0``.
     """
-    n = v.shape[0]
-    p0 = v
-    dv = np.roll(v, -1, axis=0) - v
-    m = np.maximum(1, np.ceil(np.hypot(dv[:, 0], dv[:, 1]) / h)).astype(np.int64)
-    edge = np.repeat(np.arange(n), m)
-    k = np.arange(edge.size) - np.repeat(np.cumsum(m) - m, m)
-    sa = p0[edge] + (k / m[edge])[:, None] * dv[edge]
-    sb = np.where((k + 1 == m[edge])[:, None], np.roll(v, -1, axis=0)[edge],
-                  p0[edge] + ((k + 1) / m[edge])[:, None] * dv[edge])
-    # Within 1e-9 h of a grid line a sub-segment also touches the cell across it.
-    lo = np.floor((np.minimum(sa, sb) - origin) / h - 1e-9).astype(np.int64)
-    hi = np.floor((np.maximum(sa, sb) - origin) / h + 1e-9).astype(np.int64)
-    top = np.asarray(shape) - 1
-    lo, hi = np.clip(lo, 0, top), np.clip(hi, 0, top)
-    ni, nj = hi[:, 0] - lo[:, 0] + 1, hi[:, 1] - lo[:, 1] + 1
-    count = ni * nj
-    sub = np.repeat(np.arange(edge.size), count)
-    k = np.arange(sub.size) - np.repeat(np.cumsum(count) - count, count)
-    ci = lo[sub, 0] + k % ni[sub]
-    cj = lo[sub, 1] + k // ni[sub]
-    clipped = shapely.intersection(shapely.linestrings(np.stack([sa, sb], axis=1))[sub],
-                                   _box(ci, cj, origin, h))
-    keep = shapely.length(clipped) > 1e-12 * h
-    sub, ci, cj, clipped = sub[keep], ci[keep], cj[keep], clipped[keep]
-    coords, owner = shapely.get_coordinates(clipped, return_index=True)
-    e = edge[sub]
-    t = np.einsum("ij,ij->i", coords - p0[e[owner]], dv[e[owner]]) / np.einsum(
-        "ij,ij->i", dv[e[owner]], dv[e[owner]])
-    start = np.searchsorted(owner, np.arange(sub.size))
-    t_lo = np.clip(np.minimum.reduceat(t, start), 0.0, 1.0)
-    t_hi = np.clip(np.maximum.reduceat(t, start), 0.0, 1.0)
-    nu = edge_normals(v)[e]
-    # A piece along a grid line touches the cells on both sides (or, after round-off in
-    # the cell boxes, only the wrong one): it belongs to the cell on the polygon's side.
-    axis_aligned = np.any(np.abs(dv[e]) <= 1e-12 * np.abs(dv[e]).max(axis=1)[:, None], axis=1)
-    mid = p0[e] + (0.5 * (t_lo + t_hi))[:, None] * dv[e]
-    inward = np.floor((mid - 1e-9 * h * nu - origin) / h).astype(np.int64)
-    ci = np.where(axis_aligned, inward[:, 0], ci)
-    cj = np.where(axis_aligned, inward[:, 1], cj)
-    # Join the sub-pieces of one (edge, cell): the t-range of all their end points.
-    key = (e * shape[0] + ci) * shape[1] + cj
-    key_u, first, group = np.unique(key, return_index=True, return_inverse=True)
-    lo_u = np.full(key_u.size, np.inf)
-    hi_u = np.full(key_u.size, -np.inf)
-    np.minimum.at(lo_u, group, t_lo)
-    np.maximum.at(hi_u, group, t_hi)
-    e, ci, cj, nu = e[first], ci[first], cj[first], nu[first]
-    length = (hi_u - lo_u) * np.hypot(dv[e, 0], dv[e, 1])
-    tm = 0.5 * (lo_u + hi_u)
-    mid = p0[e] + tm[:, None] * dv[e]
-    keep = length > 1e-12 * h
-    return (ci[keep], cj[keep], e[keep], length[keep], mid[keep], nu[keep],
-            np.column_stack([1.0 - tm[keep], tm[keep]]))
+    v = np.asarray(vertices, dtype=float)
+    if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 3:
+        raise ValueError("vertices must be an (N, 2) array with N >= 3")
+    h = float(h)
+    if not h > 0:
+        raise ValueError(f"h must be positive, got {h}")
+    polygon = shapely.Polygon(v)
+    if not polygon.is_valid:
+        raise ValueError("the polygon is not simple: " + shapely.is_valid_reason(polygon))
+    if not shapely.is_ccw(polygon.exterior):
+        raise ValueError("the polygon must be counter-clockwise")
+    origin = v.min(axis=0) - h
+    shape = tuple(int(s) for s in np.ceil((v.max(axis=0) - origin) / h).astype(int) + 1)
+    return v, h, origin, shape
 
 
-def _clip_cells(polygon, ci, cj, origin, h, shape):
-    """``polygon`` clipped to cells ``(ci, cj)`` grown by ``h / 2``, through a quadtree.
+def _split(q):
+    """Every edge of the polygon ``q`` (cell units) cut at the grid lines it crosses.
 
-    Each level clips the previous level's pieces to the child tiles that hold cut cells,
-    so every clip works on a small local polygon: O(N log N + cells) work instead of O(N)
-    per cell. Every tile is grown by ``h / 2`` on each side (a child's grown tile lies in
-    its parent's), so a cell's faces lie strictly inside its grown tile and cross the clip
-    only where they cross the polygon itself: clipping a face that lies *on* a clip
-    boundary would hinge on round-off.
+    Returns the edge, parameter range ``t0 < t1`` and end points ``P0, P1`` of each
+    sub-segment of positive length, in order along the polygon. Points on a grid line
+    get that line's coordinate exactly.
     """
-    levels = max(0, int(np.ceil(np.log2(max(shape)))))
-    geoms = np.array([polygon])
-    keys = np.zeros(1, dtype=np.int64)
-    for level in range(1, levels + 1):
-        side = 1 << (levels - level)
-        child = np.unique((ci // side) * (1 << level) + cj // side)
-        ti, tj = child // (1 << level), child % (1 << level)
-        parent = np.searchsorted(keys, (ti // 2) * (1 << (level - 1)) + tj // 2)
-        x0, y0 = origin[0] + (ti * side - 0.5) * h, origin[1] + (tj * side - 0.5) * h
-        geoms = shapely.intersection(
-            geoms[parent], shapely.box(x0, y0, x0 + (side + 1) * h, y0 + (side + 1) * h))
-        keys = child
-    return geoms[np.searchsorted(keys, ci * (1 << levels) + cj)]
+    n = len(q)
+    a, b = q, np.roll(q, -1, axis=0)
+    d = b - a
+    edges, ts, points = [np.arange(n), np.arange(n)], [np.zeros(n), np.ones(n)], [a, b]
+    for axis in (0, 1):
+        lo = np.minimum(a[:, axis], a[:, axis] + d[:, axis])
+        hi = np.maximum(a[:, axis], a[:, axis] + d[:, axis])
+        first = np.floor(lo).astype(np.int64) + 1           # lines strictly inside
+        count = np.maximum(np.ceil(hi).astype(np.int64) - first, 0)
+        e = np.repeat(np.arange(n), count)
+        k = first[e] + np.arange(e.size) - np.repeat(np.cumsum(count) - count, count)
+        t = (k - a[e, axis]) / d[e, axis]
+        p = a[e] + t[:, None] * d[e]
+        p[:, axis] = k
+        edges.append(e), ts.append(t), points.append(p)
+    e, t, p = np.concatenate(edges), np.concatenate(ts), np.concatenate(points)
+    order = np.lexsort((t, e))
+    e, t, p = e[order], t[order], p[order]
+    same = e[1:] == e[:-1]
+    e0, t0, t1, p0, p1 = e[:-1][same], t[:-1][same], t[1:][same], p[:-1][same], p[1:][same]
+    keep = np.hypot(*(p1 - p0).T) > TINY
+    return e0[keep], t0[keep], t1[keep], p0[keep], p1[keep]
+
+
+def _crossings(q, axis):
+    """Where the grid lines normal to ``axis`` cross the polygon (half-open rule).
+
+    Returns the line ``k``, the cell ``r`` along the line, the offset ``s - r`` of the
+    crossing in it and the sign: +1 where the polygon lies below (``axis = 0``) or to the
+    left (``axis = 1``) of the crossing.
+    """
+    a, b = q, np.roll(q, -1, axis=0)
+    lo, hi = np.minimum(a[:, axis], b[:, axis]), np.maximum(a[:, axis], b[:, axis])
+    first = np.floor(lo).astype(np.int64) + 1
+    count = np.floor(hi).astype(np.int64) - first + 1
+    e = np.repeat(np.arange(len(q)), count)
+    k = first[e] + np.arange(e.size) - np.repeat(np.cumsum(count) - count, count)
+    other = 1 - axis
+    d = b[e] - a[e]
+    s = a[e, other] + (k - a[e, axis]) * d[:, other] / d[:, axis]
+    r = np.floor(s).astype(np.int64)
+    # a top boundary runs in -x; a right boundary runs in +y
+    sign = np.where(d[:, axis] < 0, 1.0, -1.0) if axis == 0 else np.where(d[:, axis] > 0,
+                                                                             1.0, -1.0)
+    return k, r, s - r, sign
+
+
+def _below(line, cell, value, shape):
+    """``value`` summed into every cell before ``cell`` along ``line``: shape ``shape``."""
+    inside = cell > 0
+    out = np.bincount((line * shape[1] + cell - 1)[inside], value[inside],
+                      shape[0] * shape[1]).reshape(shape)
+    return np.cumsum(out[:, ::-1], axis=1)[:, ::-1]
+
+
+def _apertures(q, shape):
+    """Apertures of all grid faces: ``ax[k, j]`` on line x = k, ``ay[i, k]`` on y = k."""
+    nx, ny = shape
+    k, r, frac, sign = _crossings(q, 0)
+    ax = np.bincount(k * ny + r, sign * frac, (nx + 1) * ny).reshape(nx + 1, ny)
+    ax += _below(k, r, sign, (nx + 1, ny))
+    k, c, frac, sign = _crossings(q, 1)
+    ay = np.bincount(k * nx + c, sign * frac, (ny + 1) * nx).reshape(ny + 1, nx)
+    ay += _below(k, c, sign, (ny + 1, nx))
+    return ax, ay.T
+
+
+def _moments(ci, cj, p0, p1, shape):
+    r"""Area and first moments of :math:`\Omega \cap C` for every cell (cell units, from
+    the cell's lower-left corner), from sub-segments ``p0 -> p1`` lying in cells ``(ci, cj)``.
+    """
+    X0, Y0 = p0[:, 0] - ci, p0[:, 1] - cj
+    dX, dY = p1[:, 0] - p0[:, 0], p1[:, 1] - p0[:, 1]
+    Y1 = Y0 + dY
+    n = shape[0] * shape[1]
+    flat = ci * shape[1] + cj
+    local = [-dX * (Y0 + 0.5 * dY),
+             -dX * (X0 * Y0 + 0.5 * (X0 * dY + Y0 * dX) + dX * dY / 3.0),
+             -dX * (Y0 * Y0 + Y0 * Y1 + Y1 * Y1) / 6.0]
+    area, mx, my = (np.bincount(flat, w, n).reshape(shape) for w in local)
+    strip = _below(ci, cj, -dX, shape)
+    area += strip
+    mx += _below(ci, cj, -dX * (X0 + 0.5 * dX), shape)
+    my += 0.5 * strip
+    return area, mx, my
 
 
 def cut_cells(vertices, h):
@@ -253,74 +312,58 @@ def cut_cells(vertices, h):
     ValueError
         For a polygon that is not simple or not counter-clockwise, or ``h <= 0``.
     """
-    v = np.asarray(vertices, dtype=float)
-    if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 3:
-        raise ValueError("vertices must be an (N, 2) array with N >= 3")
-    h = float(h)
-    if not h > 0:
-        raise ValueError(f"h must be positive, got {h}")
-    polygon = shapely.Polygon(v)
-    if not polygon.is_valid:
-        raise ValueError("the polygon is not simple: " + shapely.is_valid_reason(polygon))
-    if not shapely.is_ccw(polygon.exterior):
-        raise ValueError("the polygon must be counter-clockwise")
-    shapely.prepare(polygon)
-    origin = v.min(axis=0) - h
-    shape = tuple(int(s) for s in np.ceil((v.max(axis=0) - origin) / h).astype(int) + 1)
+    v, h, origin, shape = validated(vertices, h)
     nx, ny = shape
+    q = (v - origin) / h
+    q = np.where(np.abs(q - np.rint(q)) < SNAP, np.rint(q), q)
+    e, t0, t1, p0, p1 = _split(q)
+    mid = 0.5 * (p0 + p1)
+    ci, cj = np.floor(mid).astype(np.int64).T
+    area, mx, my = _moments(ci, cj, p0, p1, shape)
 
-    ci, cj, edge, length, mid, nu, weights = _pieces(v, origin, h, shape)
+    # A piece lying on a grid line goes to the cell on the polygon's side.
+    nu = edge_normals(v)[e]
+    on_x = (p0[:, 0] == p1[:, 0]) & (p0[:, 0] == np.floor(p0[:, 0])) & (nu[:, 0] > 0)
+    on_y = (p0[:, 1] == p1[:, 1]) & (p0[:, 1] == np.floor(p0[:, 1])) & (nu[:, 1] > 0)
+    ci, cj = ci - on_x, cj - on_y
+    # The half-open rule counts a face piece lying on the boundary as open where the
+    # polygon lies below (left of) it; that part of the face is the boundary piece instead.
+    ax, ay = _apertures(q, shape)
+    span = np.abs(p1 - p0)
+    np.subtract.at(ax, (ci[on_x] + 1, cj[on_x]), span[on_x, 1])
+    np.subtract.at(ay, (ci[on_y], cj[on_y] + 1), span[on_y, 0])
+    ax, ay = np.clip(ax, 0.0, 1.0), np.clip(ay, 0.0, 1.0)
 
-    # Classify: cut cells by clipping, the rest by their centre.
-    fraction = np.zeros(shape)
     cut = np.zeros(shape, dtype=bool)
     cut[ci, cj] = True
-    cut_i, cut_j = np.nonzero(cut)
-    grown = _clip_cells(polygon, cut_i, cut_j, origin, h, shape)
-    clip = shapely.intersection(grown, _box(cut_i, cut_j, origin, h))
-    fraction[cut_i, cut_j] = np.minimum(shapely.area(clip) / (h * h), 1.0)
-    free_i, free_j = np.nonzero(~cut)
-    inside = shapely.contains_xy(polygon, origin[0] + (free_i + 0.5) * h,
-                                 origin[1] + (free_j + 0.5) * h)
-    fraction[free_i[inside], free_j[inside]] = 1.0
-
+    fraction = np.where(cut, np.clip(area, 0.0, 1.0), np.clip(np.rint(area), 0.0, 1.0))
     kept = fraction > 0.0
     index = np.full(shape, -1, dtype=np.int64)
     ki, kj = np.nonzero(kept)
     index[ki, kj] = np.arange(ki.size)
-    # A piece whose cell clipped to zero area (round-off at a corner) is dropped with it.
+    # A piece whose cell has zero area (round-off at a corner) is dropped with it.
     ok = kept[ci, cj]
-    ci, cj, edge, length, mid, nu, weights = (a[ok] for a in (ci, cj, edge, length, mid, nu,
-                                                              weights))
+    e, t0, t1, nu, ci, cj = e[ok], t0[ok], t1[ok], nu[ok], ci[ok], cj[ok]
+    tm = 0.5 * (t0 + t1)
+    dv = np.roll(v, -1, axis=0) - v
+    length = (t1 - t0) * np.hypot(dv[e, 0], dv[e, 1])
+
     x, y = origin[0] + (ki + 0.5) * h, origin[1] + (kj + 0.5) * h
     centroid = np.column_stack([x, y])
-    has_area = fraction[cut_i, cut_j] > 0.0
-    centroid[index[cut_i[has_area], cut_j[has_area]]] = shapely.get_coordinates(
-        shapely.centroid(clip[has_area]))
+    c = cut[ki, kj]
+    a = area[ki[c], kj[c]]
+    centroid[c] = origin + h * np.column_stack([ki[c] + mx[ki[c], kj[c]] / a,
+                                                kj[c] + my[ki[c], kj[c]] / a])
 
-    # Faces: ax[i, j] is x = o_x + i h between cells (i-1, j) and (i, j); ay likewise in y.
-    # Uncut faces between kept cells are open (1); faces of cut cells are clipped by the
-    # polygon piece of the cell's grown tile, which holds the face in its interior.
     pad = np.zeros((nx + 2, ny + 2), dtype=bool)
     pad[1:-1, 1:-1] = kept
-    cut_no = np.full((nx + 2, ny + 2), -1, dtype=np.int64)
-    cut_no[cut_i + 1, cut_j + 1] = np.arange(cut_i.size)
-    ax = (pad[:-1, 1:-1] & pad[1:, 1:-1]).astype(float)
-    ay = (pad[1:-1, :-1] & pad[1:-1, 1:]).astype(float)
-    for ap, step in ((ax, (1, 0)), (ay, (0, 1))):
-        # each open face next to a cut cell, once, with the tile of one of its cut cells
-        hi = cut_no[1:-1 + step[0] or None, 1:-1 + step[1] or None]
-        lo = cut_no[1 - step[0]:nx + 1, 1 - step[1]:ny + 1]
-        fi, fj = np.nonzero((ap > 0) & ((hi >= 0) | (lo >= 0)))
-        owner = np.where(hi[fi, fj] >= 0, hi[fi, fj], lo[fi, fj])
-        start = np.column_stack([origin[0] + fi * h, origin[1] + fj * h])
-        seg = shapely.linestrings(np.stack([start, start + h * np.array(step[::-1])], axis=1))
-        ap[fi, fj] = np.minimum(shapely.length(shapely.intersection(grown[owner], seg)) / h, 1.0)
+    ax *= pad[:-1, 1:-1] & pad[1:, 1:-1]
+    ay *= pad[1:-1, :-1] & pad[1:-1, 1:]
     apertures = np.column_stack([ax[ki, kj], ax[ki + 1, kj], ay[ki, kj], ay[ki, kj + 1]])
 
     return CutCells(
-        h=h, origin=origin, shape=shape, i=ki, j=kj,
-        x=x, y=y,
+        h=h, origin=origin, shape=shape, i=ki, j=kj, x=x, y=y,
         fraction=fraction[ki, kj], centroid=centroid, apertures=apertures, index=index,
-        piece_cell=index[ci, cj], piece_edge=edge, piece_length=length,
-        piece_midpoint=mid, piece_normal=nu, piece_weights=weights, n_vertices=v.shape[0])
+        piece_cell=index[ci, cj], piece_edge=e, piece_length=length,
+        piece_midpoint=v[e] + tm[:, None] * dv[e], piece_normal=nu,
+        piece_weights=np.column_stack([1.0 - tm, tm]), n_vertices=len(v))

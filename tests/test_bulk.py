@@ -1,10 +1,10 @@
-"""Cut-cell bulk solve (``parametric.cutcell``, ``parametric.bulk``)."""
+"""Cut-cell bulk solve (``parametric.bulk``); the geometry is tested in test_cutcell.py."""
 
 import numpy as np
 import pytest
 
 from parametric import bulk
-from parametric.curve import edge_lengths, edge_normals, vertex_normals
+from parametric.curve import vertex_normals
 from parametric.cutcell import cut_cells
 from phasetumour.model import Model, radial_pressure
 
@@ -127,36 +127,3 @@ def test_constant_and_callable_source_agree():
 
 # Edges on grid lines: each piece must be counted once, in the cell on the inside, even
 # where round-off in the cell boxes puts the line just outside that cell.
-GRID_ALIGNED = {
-    "L": (np.array([[0, 0], [1, 0], [1, 1], [0.5, 1], [0.5, 0.5], [0, 0.5]], float), 0.25),
-    "steps": (np.array([[0.7, 0.3], [0.7, 0.4], [0.7, 0.9], [0.2, 0.9], [0.2, 0.7], [0.1, 0.7],
-                        [0.1, 0.6], [0.0, 0.6], [0.0, 0.0], [0.5, 0.0], [0.5, 0.1], [0.7, 0.1]]),
-              0.1),
-}
-
-
-@pytest.mark.parametrize("shape", ["star", "L", "steps"])
-def test_cut_cell_geometry(shape):
-    v, h = (star(500), 0.037) if shape == "star" else GRID_ALIGNED[shape]
-    geom = cut_cells(v, h)
-    nu, length = edge_normals(v), edge_lengths(v)
-    area = 0.5 * np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
-    assert np.isclose(geom.fraction.sum() * h * h, area, rtol=0, atol=1e-12)
-    assert np.isclose(geom.piece_length.sum(), length.sum(), rtol=0, atol=1e-12)
-    assert (geom.fraction > 0).all() and (geom.fraction <= 1).all()
-    # Divergence theorem on every cell with F = (x - x_C, 0): exact for polygons.
-    c = geom.piece_cell
-    px = np.bincount(c, geom.piece_length * (geom.piece_midpoint[:, 0] - geom.x[c])
-                     * geom.piece_normal[:, 0], geom.n_cells)
-    flux = 0.5 * h * h * (geom.apertures[:, 0] + geom.apertures[:, 1]) + px
-    assert np.allclose(flux, geom.fraction * h * h, rtol=0, atol=1e-12)
-    # Pieces carry their edge's normal, and the barycentric weights rebuild the midpoint.
-    assert np.allclose(geom.piece_normal, nu[geom.piece_edge])
-    e = geom.piece_edge
-    rebuilt = (geom.piece_weights[:, :1] * v[e] + geom.piece_weights[:, 1:]
-               * v[(e + 1) % len(v)])
-    assert np.allclose(rebuilt, geom.piece_midpoint, rtol=0, atol=1e-12)
-    # Linear data is evaluated exactly at the pieces.
-    lin = 2.0 * v[:, 0] - v[:, 1]
-    mid = geom.piece_midpoint
-    assert np.allclose(geom.vertex_data_at_pieces(lin), 2.0 * mid[:, 0] - mid[:, 1])

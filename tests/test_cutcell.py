@@ -1,0 +1,112 @@
+"""Cut-cell geometry (``parametric.cutcell``) against the divergence theorem and against the
+shapely clipping of ``parametric.cutcell_shapely``."""
+
+import numpy as np
+import pytest
+
+from parametric.curve import edge_lengths, edge_normals
+from parametric.cutcell import cut_cells
+from parametric.cutcell_shapely import cut_cells_shapely
+
+from test_bulk import star
+
+GRID_ALIGNED = {
+    "L": (np.array([[0, 0], [1, 0], [1, 1], [0.5, 1], [0.5, 0.5], [0, 0.5]], float), 0.25),
+    "steps": (np.array([[0.7, 0.3], [0.7, 0.4], [0.7, 0.9], [0.2, 0.9], [0.2, 0.7], [0.1, 0.7],
+                        [0.1, 0.6], [0.0, 0.6], [0.0, 0.0], [0.5, 0.0], [0.5, 0.1], [0.7, 0.1]]),
+              0.1),
+}
+
+
+def random_polygons(count, seed, snapped):
+    """Random star-shaped polygons; ``snapped`` puts every vertex on the half-cell lattice,
+    so that many edges lie on grid lines and many vertices on grid corners."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        n = rng.integers(5, 40)
+        theta = np.sort(rng.uniform(0, 2 * np.pi, n))
+        r = rng.uniform(0.3, 1.0, n)
+        v = np.column_stack([r * np.cos(theta), r * np.sin(theta)])
+        h = float(rng.choice([0.03, 0.05, 0.1, 0.125, 0.25]))
+        if snapped:
+            v = np.round(v / h * 2) * h / 2
+            v = v[np.any(v != np.roll(v, 1, axis=0), axis=1)]
+        yield v, h
+
+
+def divergence_defect(geom, v):
+    r"""Largest defect, in cells, of: total area and length; on every cell the divergence
+    theorem with :math:`F = (x - x_C, 0)` and :math:`(0, y - y_C)`, exact for polygons."""
+    h, c = geom.h, geom.piece_cell
+    area = 0.5 * np.sum(v[:, 0] * np.roll(v[:, 1], -1) - np.roll(v[:, 0], -1) * v[:, 1])
+    defects = [abs(geom.fraction.sum() * h * h - area) / h**2,
+               abs(geom.piece_length.sum() - edge_lengths(v).sum()) / h]
+    for axis, centre in ((0, geom.x), (1, geom.y)):
+        pieces = np.bincount(c, geom.piece_length * (geom.piece_midpoint[:, axis] - centre[c])
+                             * geom.piece_normal[:, axis], geom.n_cells)
+        faces = 0.5 * h * h * geom.apertures[:, 2 * axis:2 * axis + 2].sum(axis=1)
+        defects.append(np.abs(faces + pieces - geom.fraction * h * h).max() / h**2)
+    return max(defects)
+
+
+@pytest.mark.parametrize("method", [cut_cells, cut_cells_shapely])
+@pytest.mark.parametrize("shape", ["star", "L", "steps"])
+def test_cut_cell_geometry(shape, method):
+    v, h = (star(500), 0.037) if shape == "star" else GRID_ALIGNED[shape]
+    geom = method(v, h)
+    assert divergence_defect(geom, v) < 1e-12
+    assert (geom.fraction > 0).all() and (geom.fraction <= 1).all()
+    # Pieces carry their edge's normal, and the barycentric weights rebuild the midpoint.
+    assert np.allclose(geom.piece_normal, edge_normals(v)[geom.piece_edge])
+    e = geom.piece_edge
+    rebuilt = (geom.piece_weights[:, :1] * v[e] + geom.piece_weights[:, 1:]
+               * v[(e + 1) % len(v)])
+    assert np.allclose(rebuilt, geom.piece_midpoint, rtol=0, atol=1e-12)
+    # Linear data is evaluated exactly at the pieces.
+    lin = 2.0 * v[:, 0] - v[:, 1]
+    mid = geom.piece_midpoint
+    assert np.allclose(geom.vertex_data_at_pieces(lin), 2.0 * mid[:, 0] - mid[:, 1])
+
+
+def same_geometry(a, b):
+    if a.n_cells != b.n_cells or (a.i != b.i).any() or (a.j != b.j).any():
+        return False
+    close = all(np.allclose(getattr(a, k), getattr(b, k), rtol=0, atol=1e-12)
+                for k in ("fraction", "apertures"))
+    # a centroid is a moment over an area: a sliver cell's loses digits in either method
+    close &= np.allclose(a.centroid, b.centroid, rtol=0, atol=1e-9 * a.h)
+    pieces = [sorted(zip(g.piece_cell, g.piece_edge, np.round(g.piece_length / g.h, 9)))
+              for g in (a, b)]
+    return close and pieces[0] == pieces[1]
+
+
+@pytest.mark.parametrize("snapped", [False, True])
+def test_matches_shapely_clipping(snapped):
+    """Cell by cell the same cells, fractions, centroids, apertures and pieces as the
+    shapely reference, wherever the reference itself satisfies the divergence theorem."""
+    compared = 0
+    for v, h in random_polygons(80, seed=3, snapped=snapped):
+        try:
+            reference = cut_cells_shapely(v, h)
+        except ValueError:  # a snapped polygon that touches itself
+            continue
+        if divergence_defect(reference, v) > 1e-12:
+            continue
+        assert same_geometry(cut_cells(v, h), reference)
+        compared += 1
+    assert compared >= 40
+
+
+def test_conserves_on_degenerate_polygons():
+    """Edges on grid lines and vertices on grid corners: the divergence theorem holds on
+    every cell. (The shapely clipping fails it on some of these, by a quarter or half a
+    cell: a face that lies partly on the boundary.)"""
+    checked = 0
+    for v, h in random_polygons(120, seed=4, snapped=True):
+        try:
+            geom = cut_cells(v, h)
+        except ValueError:  # a snapped polygon that touches itself
+            continue
+        assert divergence_defect(geom, v) < 1e-12
+        checked += 1
+    assert checked >= 60
