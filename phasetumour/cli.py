@@ -246,11 +246,15 @@ def build_parser():
     paper.add_argument("--out", default="gallery", help="output directory (default gallery/)")
     paper.add_argument("--only", nargs="+", metavar="NAME", help="only these scenarios")
     paper.add_argument("--runs", help="directory of scenario files (default runs/)")
-    paper.add_argument("--rerun", action="store_true",
-                       help="run again even where DIR/runs holds a finished identical run")
-    paper.add_argument("--estimate", action="store_true",
-                       help="only time the first steps of each run and print how long the "
-                            "gallery would take")
+    what = paper.add_mutually_exclusive_group()
+    what.add_argument("--rerun", action="store_true",
+                      help="run again even where DIR/runs holds a finished identical run")
+    what.add_argument("--estimate", action="store_true",
+                      help="only time the first steps of each run and print how long the "
+                           "gallery would take")
+    what.add_argument("--draw-only", action="store_true",
+                      help="run nothing: draw the gallery from the run files DIR/runs "
+                           "already holds, finished or not")
     paper.add_argument("--quiet", action="store_true", help="no progress bars")
     paper.set_defaults(func=cmd_paper)
     return parser

@@ -21,6 +21,11 @@ keeps its file and appears in the gallery with how it ended. A run file that alr
 ended by itself (reached t_end, or was stopped by its solver) with the same settings is
 reused, not run again, so an interrupted gallery resumes where it stopped; ``--rerun``
 runs everything afresh.
+
+``--draw-only`` runs nothing and writes no run file: it draws the gallery from the run
+files that DIR/runs already holds, finished or not (an unfinished one is drawn as far as
+it got and says so in the index). A file that another process is writing is locked by
+HDF5 and is left out with a message.
 """
 
 import sys
@@ -182,6 +187,31 @@ def run_all(runs, quiet=False, log=print, rerun=False):
     return runs
 
 
+def existing(runs, log=print):
+    """The planned runs whose files exist and can be read, with how each ended (an
+    unfinished file: how far it got); nothing is run or written."""
+    import h5py
+
+    found = []
+    for item in runs:
+        if not item.path.is_file():
+            continue
+        try:
+            with h5py.File(item.path, "r") as f:
+                t = f["history/t"]
+                item.steps = t.shape[0] - 1
+                item.seconds = float(f.attrs.get("wall_seconds", 0.0))
+                item.reason = (str(f.attrs["ended"]) if "ended" in f.attrs else
+                               f"unfinished: stopped at t = {t[-1]:g} of "
+                               f"{item.scenario.output.t_end:g}")
+        except (OSError, KeyError, IndexError) as exc:
+            why = "in use by another process" if "lock" in str(exc) else exc
+            log(f"{item.path}: not drawn ({why})")
+            continue
+        found.append(item)
+    return found
+
+
 def estimate(runs, steps=10, log=print):
     """Time the first ``steps`` steps of each planned run (files are not written).
 
@@ -220,6 +250,18 @@ def main(args, runs_directory):
     from .outputs import output_directory
 
     planned = plan(collect(runs_directory, args.only), Path(args.out), args.quick)
+    if args.draw_only:
+        items = existing(planned)
+        if not items:
+            folder = planned[0].path.parent if planned else Path(args.out)
+            if any(item.path.is_file() for item in planned):
+                raise UserError(f"--draw-only: no run file in {folder} can be read now")
+            raise UserError(f"--draw-only: no run file of these scenarios in {folder}; run "
+                            "`python -m phasetumour paper` first")
+        index = draw_gallery(items, output_directory(args.out), args.quick)
+        print(f"wrote {index} from {len(items)} existing run files "
+              f"({len(planned) - len(items)} planned runs have none)")
+        return 0
     out = output_directory(args.out)
     output_directory(planned[0].path.parent if planned else out)
     items = run_all(planned, quiet=args.quiet, rerun=args.rerun)

@@ -2,8 +2,11 @@
 layout's size, and an index that links them with their parameters."""
 
 import re
+import subprocess
+import sys
 from pathlib import Path
 
+import h5py
 from PIL import Image
 
 from phasetumour.cli import main
@@ -134,3 +137,40 @@ def test_a_run_its_solver_stopped_is_reused_not_run_again(tmp_path, capsys):
     assert run_file.stat().st_mtime_ns == stamp
     index = (out / "index.html").read_text()
     assert re.search(r"<td>error: [^<]*cells of the bulk grid[^<]*\(reused\)", index)
+
+
+def test_draw_only_draws_existing_files_and_never_runs(tmp_path, capsys):
+    """``--draw-only`` draws what DIR/runs holds, says how far an unfinished run got,
+    leaves out a file another process is writing, and refuses when there is nothing."""
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    for name in ("ellipse-a0.1-b1", "radial-a1-g1"):
+        (runs / f"{name}.toml").write_text((RUNS / f"{name}.toml").read_text())
+    out = tmp_path / "gallery"
+    argv = ["paper", "--quick", "--runs", str(runs), "--out", str(out), "--quiet"]
+    assert main(argv + ["--draw-only"]) == 2
+    assert "--draw-only: no run file" in capsys.readouterr().err
+    assert main(argv + ["--only", "ellipse-a0.1-b1"]) == 0
+    run_file = out / "runs-quick" / "ellipse-a0.1-b1-parametric.h5"
+    with h5py.File(run_file, "a") as f:  # as if the run had been interrupted
+        del f.attrs["ended"]
+        t_last = f["history/t"][-1]
+    stamp = run_file.stat().st_mtime_ns
+    capsys.readouterr()
+    assert main(argv + ["--draw-only"]) == 0
+    assert "from 1 existing run files (2 planned runs have none)" in capsys.readouterr().out
+    assert run_file.stat().st_mtime_ns == stamp
+    assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [run_file.name]
+    assert f"unfinished: stopped at t = {t_last:g} of 1" in (out / "index.html").read_text()
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import h5py, sys, time; f = h5py.File(sys.argv[1], 'a'); "
+         "print('open', flush=True); time.sleep(60)", str(run_file)],
+        stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "open"
+        assert main(argv + ["--draw-only"]) == 2  # the only file is locked
+        captured = capsys.readouterr()
+        assert f"{run_file}: not drawn (in use by another process)" in captured.out
+        assert "no run file in" in captured.err and "can be read now" in captured.err
+    finally:
+        holder.kill()
