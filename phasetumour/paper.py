@@ -268,10 +268,11 @@ def main(args, runs_directory):
     interrupted = any(item.reason == "interrupted" for item in items)
     index = draw_gallery([item for item in items if item.reason], out, args.quick)
     ran = [item for item in items if item.reason and not item.reason.endswith("(reused)")]
+    reused = [item for item in items if item.reason.endswith("(reused)")]
     stopped = [item for item in items if item.reason and not item.reason.startswith("done")]
     warned = [item for item in items if item.warnings]
     print(f"wrote {index}: {len(ran)} runs in {sum(i.seconds for i in ran):.0f} s, "
-          f"{len(items) - len(ran)} reused"
+          f"{len(reused)} reused"
           + (f", {len(stopped)} stopped early (see the index)" if stopped else "")
           + (f", {len(warned)} with a warning (see the index)" if warned else ""))
     if interrupted:

@@ -174,3 +174,28 @@ def test_draw_only_draws_existing_files_and_never_runs(tmp_path, capsys):
         assert "no run file in" in captured.err and "can be read now" in captured.err
     finally:
         holder.kill()
+
+
+def test_an_interrupted_gallery_counts_no_run_it_never_started_as_reused(tmp_path, capsys,
+                                                                         monkeypatch):
+    from parametric.simulation import ParametricStepper
+
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    for name in ("ellipse-a0.1-b1", "thin-ellipse"):
+        (runs / f"{name}.toml").write_text((RUNS / f"{name}.toml").read_text())
+    original, calls = ParametricStepper.step, []
+
+    def step(self, state):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return original(self, state)
+
+    monkeypatch.setattr(ParametricStepper, "step", step)
+    out = tmp_path / "gallery"
+    assert main(["paper", "--quick", "--runs", str(runs), "--out", str(out), "--quiet"]) == 130
+    summary = capsys.readouterr().out.strip().splitlines()[-1]
+    assert "1 runs in" in summary and "0 reused" in summary
+    assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [
+        "ellipse-a0.1-b1-parametric.h5"]
