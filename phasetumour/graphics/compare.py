@@ -20,14 +20,19 @@ from . import panels
 from .figures import box_of, exact_radius, is_radial, spread
 
 
-def matching_times(a, b, tol=1e-9):
-    """Snapshot times stored in both runs (equal within ``tol * max(1, |t|)``)."""
-    tb = np.array([s.t for s in b.snapshots])
-    out = []
-    for s in a.snapshots:
-        if tb.size and np.min(np.abs(tb - s.t)) <= tol * max(1.0, abs(s.t)):
-            out.append(s.t)
-    return out
+#: Two snapshot times are the same when they differ by at most this times max(1, |t|):
+#: far below any time step, far above the round-off of summing steps.
+SAME_TIME = 1e-6
+
+
+def same_time(a, b):
+    """Whether snapshot times ``a`` and ``b`` are the same (within :data:`SAME_TIME`)."""
+    return abs(a - b) <= SAME_TIME * max(1.0, abs(b))
+
+
+def matching_times(a, b):
+    """Snapshot times of run ``a`` that run ``b`` also stored."""
+    return [s.t for s in a.snapshots if any(same_time(s.t, r.t) for r in b.snapshots)]
 
 
 def hausdorff(lines_a, lines_b):

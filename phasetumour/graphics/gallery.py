@@ -25,7 +25,7 @@ from ..diagnostics import warnings
 from ..io import read_run
 from ..model import Model, radial_pressure
 from . import meshes, panels
-from .compare import matching_times
+from .compare import matching_times, same_time
 from .figures import box_of, exact_radius, save, spread
 
 RADIAL = ("f:radial", "f:radial2")
@@ -80,10 +80,6 @@ def radial_figure(entries):
     return fig
 
 
-def _same_time(a, b):
-    return abs(a - b) <= 1e-6 * max(1.0, abs(b))
-
-
 def shape_figure(rows, times_count=4, figure_times=None):
     """``rows``: list of (title, RunFile); an overlay row is added for each scenario that
     ran with both solvers. ``figure_times`` maps a scenario name to the times to show
@@ -124,7 +120,7 @@ def shape_figure(rows, times_count=4, figure_times=None):
         image = None
         for col, t in enumerate(times_of[run.scenario.name]):
             ax = axes[row, col]
-            if t > last and not _same_time(last, t):  # the run stopped before t
+            if t > last and not same_time(last, t):  # the run stopped before t
                 # the row's label is on a hidden axis when no panel is drawn: repeat it
                 ax.text(0.5, 0.5, f"{title}\nt = {t:g}: not reached\n"
                         f"(the run ends at t = {last:g})", ha="center", va="center",
@@ -144,7 +140,7 @@ def shape_figure(rows, times_count=4, figure_times=None):
         pairs = [(col, pf.nearest([t])[0], pm.nearest([t])[0])
                  for col, t in enumerate(times_of[name])]
         pairs = [(col, a, b) for col, a, b in pairs
-                 if _same_time(a.t, times_of[name][col]) and _same_time(b.t, a.t)]
+                 if same_time(a.t, times_of[name][col]) and same_time(b.t, a.t)]
         if not pairs:
             continue
         box = box_of(pf)
