@@ -217,3 +217,23 @@ def test_a_row_with_no_time_reached_is_labelled_not_drawn(runs):
     fig = shape_figure([("pf", stopped)], figure_times={pf.scenario.name: (0.02,)})
     assert len(fig.axes) == 1 and not fig.axes[0].axison  # no panel, no colour bar
     assert fig.axes[0].texts[0].get_text().startswith("pf\nt = 0.02: not reached")
+
+
+def test_a_series_of_one_time_runs_is_drawn_side_by_side(runs):
+    """image_small_gam_old: three scenarios, each at its own single time, in one row as
+    in the paper (not one above the other)."""
+    from dataclasses import replace
+
+    from phasetumour.graphics.gallery import shape_figure
+    from phasetumour.io import read_run
+
+    pf = read_run(runs[0])
+    series = [(f"run {k}", replace(pf, scenario=replace(pf.scenario, name=f"run-{k}")))
+              for k in range(3)]
+    fig = shape_figure(series, figure_times={f"run-{k}": (0.01 * k,) for k in range(3)})
+    grid = fig.axes[0].get_subplotspec().get_gridspec()
+    assert grid.get_geometry() == (1, 3)
+    drawn = sorted((ax.get_subplotspec().colspan.start, ax.get_title(), ax.get_ylabel())
+                   for ax in fig.axes if ax.get_subplotspec() is not None and ax.axison
+                   and ax.get_title())
+    assert drawn == [(0, "t = 0", "run 0"), (1, "t = 0.01", "run 1"), (2, "t = 0.02", "run 2")]

@@ -103,8 +103,15 @@ def shape_figure(rows, times_count=4, figure_times=None):
                           spread(common or [s.t for s in runs[0].snapshots], times_count))
     n_rows = len(rows) + len(overlays)
     n_cols = max(len(t) for t in times_of.values())
-    fig, axes = plt.subplots(n_rows, n_cols, figsize=(2.5 * n_cols + 0.9, 2.5 * n_rows),
-                             squeeze=False, constrained_layout=True)
+    if not overlays and n_rows > 1 and n_cols == 1:
+        # one time per run (a series such as image_small_gam_old): side by side, as
+        # the paper has them; axes[row, 0] is still run ``row``'s panel
+        fig, axes = plt.subplots(1, n_rows, figsize=(3.4 * n_rows, 2.9), squeeze=False,
+                                 constrained_layout=True)
+        axes = axes.T
+    else:
+        fig, axes = plt.subplots(n_rows, n_cols, figsize=(2.5 * n_cols + 0.9, 2.5 * n_rows),
+                                 squeeze=False, constrained_layout=True)
     for ax in axes.flat:
         ax.set_axis_off()
     frame = {}
