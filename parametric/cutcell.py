@@ -204,8 +204,7 @@ def _split(q):
     d = b - a
     edges, ts, points = [np.arange(n), np.arange(n)], [np.zeros(n), np.ones(n)], [a, b]
     for axis in (0, 1):
-        lo = np.minimum(a[:, axis], a[:, axis] + d[:, axis])
-        hi = np.maximum(a[:, axis], a[:, axis] + d[:, axis])
+        lo, hi = np.minimum(a[:, axis], b[:, axis]), np.maximum(a[:, axis], b[:, axis])
         first = np.floor(lo).astype(np.int64) + 1           # lines strictly inside
         count = np.maximum(np.ceil(hi).astype(np.int64) - first, 0)
         e = np.repeat(np.arange(n), count)
@@ -213,7 +212,9 @@ def _split(q):
         t = (k - a[e, axis]) / d[e, axis]
         p = a[e] + t[:, None] * d[e]
         p[:, axis] = k
-        edges.append(e), ts.append(t), points.append(p)
+        edges.append(e)
+        ts.append(t)
+        points.append(p)
     e, t, p = np.concatenate(edges), np.concatenate(ts), np.concatenate(points)
     order = np.lexsort((t, e))
     e, t, p = e[order], t[order], p[order]
