@@ -260,7 +260,7 @@ def main(args, runs_directory):
                             "`python -m phasetumour paper` first")
         index = draw_gallery(items, output_directory(args.out), args.quick)
         print(f"wrote {index} from {len(items)} existing run files "
-              f"({len(planned) - len(items)} planned runs have none)")
+              f"({len(planned) - len(items)} planned runs not drawn)")
         return 0
     out = output_directory(args.out)
     output_directory(planned[0].path.parent if planned else out)

@@ -158,7 +158,7 @@ def test_draw_only_draws_existing_files_and_never_runs(tmp_path, capsys):
     stamp = run_file.stat().st_mtime_ns
     capsys.readouterr()
     assert main(argv + ["--draw-only"]) == 0
-    assert "from 1 existing run files (2 planned runs have none)" in capsys.readouterr().out
+    assert "from 1 existing run files (2 planned runs not drawn)" in capsys.readouterr().out
     assert run_file.stat().st_mtime_ns == stamp
     assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [run_file.name]
     assert f"unfinished: stopped at t = {t_last:g} of 1" in (out / "index.html").read_text()
