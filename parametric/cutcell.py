@@ -35,18 +35,21 @@ lying in one cell, contributes exact line integrals (in cell units, with
   vertex on a grid line is counted once.
 
 Vertices within ``SNAP`` cells of a grid line are moved onto it first, so an edge meant to
-lie on a grid line does (``v - origin`` is not exact in binary). A piece lying on a grid
+lie on a grid line does (``v - origin`` is not exact in binary); everything is computed for
+this snapped polygon. A sliver cell (fraction below ``SLIVER``) gets the centroid of its
+boundary pieces: its moments are lost to round-off. A piece lying on a grid
 line belongs to the cell on the polygon's side, and the half-open rule's count of that face
 as open is taken back: it is boundary, not face.
 
 The cost is O(N + cells) in numpy. Measured by ``python -m phasetumour bench --solver
-parametric`` (800-vertex star, two other runs on the machine): 3.2 ms against 106 ms for
+parametric`` (800-vertex star, three other runs on the machine): 3.3 ms against 122 ms for
 the shapely clipping of :func:`parametric.cutcell_shapely.cut_cells_shapely` at
-:math:`h = 0.05`, 5.9 against 179 ms at :math:`h = 0.025`; 4 against 290 ms on the
+:math:`h = 0.05`, 10 against 193 ms at :math:`h = 0.025`; 4 against 290 ms on the
 792-vertex front of the alpha = 1, gamma = 0.1 ellipse at t = 19. The clipping is kept as
-the readable reference: the two agree cell by cell to round-off, and on polygons with edges
-along grid lines this module satisfies the divergence theorem on every cell where the
-clipping misses a quarter or half of a face (tests/test_cutcell.py).
+the readable reference: the two agree cell by cell to round-off (centroids of cells with a
+fraction above ``SLIVER``), and on polygons with edges along grid lines this module
+satisfies the divergence theorem on every cell where the clipping misses a quarter or half
+of a face (tests/test_cutcell.py).
 """
 
 from __future__ import annotations
@@ -67,6 +70,9 @@ TINY = 1e-12
 #: Vertices closer than this (in cells) to a grid line are moved onto it, so that an edge
 #: meant to lie on a grid line (v - origin is not exact in binary) is treated as lying on it.
 SNAP = 1e-9
+
+#: Cells with a smaller fraction take the centroid of their boundary pieces.
+SLIVER = 1e-8
 
 
 @dataclass
@@ -317,6 +323,7 @@ def cut_cells(vertices, h):
     nx, ny = shape
     q = (v - origin) / h
     q = np.where(np.abs(q - np.rint(q)) < SNAP, np.rint(q), q)
+    v = origin + h * q  # the geometry is that of the snapped polygon
     e, t0, t1, p0, p1 = _split(q)
     mid = 0.5 * (p0 + p1)
     ci, cj = np.floor(mid).astype(np.int64).T
@@ -353,8 +360,18 @@ def cut_cells(vertices, h):
     centroid = np.column_stack([x, y])
     c = cut[ki, kj]
     a = area[ki[c], kj[c]]
-    centroid[c] = origin + h * np.column_stack([ki[c] + mx[ki[c], kj[c]] / a,
-                                                kj[c] + my[ki[c], kj[c]] / a])
+    local = np.column_stack([mx[ki[c], kj[c]], my[ki[c], kj[c]]]) / a[:, None]
+    centroid[c] = origin + h * (np.column_stack([ki[c], kj[c]]) + np.clip(local, 0.0, 1.0))
+    # The moments of a sliver are differences of column sums: below SLIVER its centroid
+    # is lost to round-off, and the boundary pieces, which it hugs, place it better.
+    piece_cell = index[ci, cj]
+    mid = v[e] + tm[:, None] * dv[e]
+    sliver = np.flatnonzero(fraction[ki, kj] < SLIVER)
+    if sliver.size:
+        weight = np.bincount(piece_cell, length, ki.size)
+        for axis in (0, 1):
+            mean = np.bincount(piece_cell, length * mid[:, axis], ki.size)
+            centroid[sliver, axis] = mean[sliver] / weight[sliver]
 
     pad = np.zeros((nx + 2, ny + 2), dtype=bool)
     pad[1:-1, 1:-1] = kept
@@ -365,6 +382,6 @@ def cut_cells(vertices, h):
     return CutCells(
         h=h, origin=origin, shape=shape, i=ki, j=kj, x=x, y=y,
         fraction=fraction[ki, kj], centroid=centroid, apertures=apertures, index=index,
-        piece_cell=index[ci, cj], piece_edge=e, piece_length=length,
-        piece_midpoint=v[e] + tm[:, None] * dv[e], piece_normal=nu,
+        piece_cell=piece_cell, piece_edge=e, piece_length=length,
+        piece_midpoint=mid, piece_normal=nu,
         piece_weights=np.column_stack([1.0 - tm, tm]), n_vertices=len(v))

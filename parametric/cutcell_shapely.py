@@ -1,4 +1,4 @@
-r"""Reference cut-cell geometry by shapely clipping: readable, and 30 to 70 times slower
+r"""Reference cut-cell geometry by shapely clipping: readable, and 20 to 70 times slower
 than the edge integrals of :mod:`parametric.cutcell`, which it is tested against.
 
 A closed counter-clockwise polygon :math:`\Gamma` with vertices :math:`X_0, \dots, X_{N-1}`

@@ -68,16 +68,27 @@ def test_cut_cell_geometry(shape, method):
     assert np.allclose(geom.vertex_data_at_pieces(lin), 2.0 * mid[:, 0] - mid[:, 1])
 
 
-def same_geometry(a, b):
+def same_cells(a, b):
+    """Same kept cells, fractions and centroids (to round-off; a sliver's centroid, from
+    its pieces, to 1e-3 cells: its moments are lost to round-off in the edge integrals)."""
     if a.n_cells != b.n_cells or (a.i != b.i).any() or (a.j != b.j).any():
         return False
-    close = all(np.allclose(getattr(a, k), getattr(b, k), rtol=0, atol=1e-12)
-                for k in ("fraction", "apertures"))
-    # a centroid is a moment over an area: a sliver cell's loses digits in either method
-    close &= np.allclose(a.centroid, b.centroid, rtol=0, atol=1e-9 * a.h)
+    off = np.abs(a.centroid - b.centroid).max(axis=1) / a.h
+    return (np.allclose(a.fraction, b.fraction, rtol=0, atol=1e-12)
+            and (off[a.fraction >= 1e-6] < 1e-9).all() and (off < 1e-3).all())
+
+
+def same_geometry(a, b):
     pieces = [sorted(zip(g.piece_cell, g.piece_edge, np.round(g.piece_length / g.h, 9)))
               for g in (a, b)]
-    return close and pieces[0] == pieces[1]
+    return (same_cells(a, b) and pieces[0] == pieces[1]
+            and np.allclose(a.apertures, b.apertures, rtol=0, atol=1e-12))
+
+
+def centroids_in_their_cells(geom):
+    lo = geom.origin + geom.h * np.column_stack([geom.i, geom.j])
+    return ((geom.centroid >= lo - 1e-12).all()
+            and (geom.centroid <= lo + geom.h * (1 + 1e-12)).all())
 
 
 @pytest.mark.parametrize("snapped", [False, True])
@@ -92,15 +103,17 @@ def test_matches_shapely_clipping(snapped):
             continue
         if divergence_defect(reference, v) > 1e-12:
             continue
-        assert same_geometry(cut_cells(v, h), reference)
+        geom = cut_cells(v, h)
+        assert same_geometry(geom, reference) and centroids_in_their_cells(geom)
         compared += 1
     assert compared >= 40
 
 
 def test_conserves_on_degenerate_polygons():
     """Edges on grid lines and vertices on grid corners: the divergence theorem holds on
-    every cell. (The shapely clipping fails it on some of these, by a quarter or half a
-    cell: a face that lies partly on the boundary.)"""
+    every cell, and the cells match the shapely clipping's. (The clipping fails the theorem
+    on some of these, by a quarter or half a cell: a face that lies partly on the
+    boundary.)"""
     checked = 0
     for v, h in random_polygons(120, seed=4, snapped=True):
         try:
@@ -108,5 +121,22 @@ def test_conserves_on_degenerate_polygons():
         except ValueError:  # a snapped polygon that touches itself
             continue
         assert divergence_defect(geom, v) < 1e-12
+        # the clipping's faces can be wrong here, its cells are not
+        assert same_cells(geom, cut_cells_shapely(v, h)) and centroids_in_their_cells(geom)
         checked += 1
     assert checked >= 60
+
+
+def test_a_sliver_cell_keeps_its_centroid_inside_it():
+    """A notch whose tip dips 3e-9 cells below a grid line, under a tall column of tissue:
+    the sliver's moments are differences of the column sums (round-off), so its centroid
+    comes from its boundary pieces and lies at the tip."""
+    h = 0.01
+    line = -1.0 - h + round(1.0 / h + 1) * h  # the grid line nearest y = 0
+    tip = np.array([0.003, line - 3e-9 * h])
+    v = np.array([[-1, -1], [-0.6, -1], [-0.6, 0.5], tip, [0.6, 0.5], [0.6, 1], [-1, 1]])
+    geom = cut_cells(v, h)
+    assert centroids_in_their_cells(geom)
+    k = np.argmin(geom.fraction)
+    assert geom.fraction[k] < 1e-8
+    assert np.abs(geom.centroid[k] - tip).max() < 1e-6 * h
