@@ -14,6 +14,23 @@ import h5py
 import numpy as np
 
 from . import __version__
+from .errors import UserError
+
+
+def _refuse_if_in_use(path):
+    """Raise :class:`UserError` if another process holds ``path`` open (HDF5's file lock).
+
+    ``h5py.File(path, "w")`` truncates the file before it meets the lock, so a run being
+    written would be destroyed: test the lock first by opening without truncating.
+    """
+    try:
+        h5py.File(path, "a").close()
+    except FileNotFoundError:
+        pass
+    except OSError as exc:  # a file that is not HDF5 may be overwritten
+        if "lock" in str(exc):
+            raise UserError(f"{path}: in use by another process (a run is writing it); "
+                            "choose another --out") from None
 
 
 class RunWriter:
@@ -21,6 +38,7 @@ class RunWriter:
 
     def __init__(self, path, scenario_text, solver, flush_seconds=1.0):
         self.path = str(path)
+        _refuse_if_in_use(self.path)
         self.file = h5py.File(self.path, "w")
         self.file.attrs["scenario"] = scenario_text
         self.file.attrs["solver"] = solver

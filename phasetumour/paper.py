@@ -177,6 +177,10 @@ def run_all(runs, quiet=False, log=print, rerun=False):
         start = time.perf_counter()
         try:
             state, item.reason = execute(job, item.path, quiet=quiet)
+        except UserError as exc:  # its file is being written by another process
+            item.reason = f"refused: {exc}"
+            log(f"    {item.reason}")
+            continue
         except Exception as exc:  # a bug in one run must not cost the other runs
             item.reason = f"crashed: {type(exc).__name__}: {exc}"
             log(f"    {item.reason}")
@@ -204,7 +208,10 @@ def existing(runs, log=print):
                 item.reason = (str(f.attrs["ended"]) if "ended" in f.attrs else
                                f"unfinished: stopped at t = {t[-1]:g} of "
                                f"{item.scenario.output.t_end:g}")
-        except (OSError, KeyError, IndexError) as exc:
+                if simulation_text(str(f.attrs.get("scenario"))) != simulation_text(
+                        item.scenario.text):
+                    item.reason += " (made with other settings than the scenario file's)"
+        except (OSError, KeyError, IndexError, ValueError) as exc:
             why = "in use by another process" if "lock" in str(exc) else exc
             log(f"{item.path}: not drawn ({why})")
             continue

@@ -172,8 +172,20 @@ def test_draw_only_draws_existing_files_and_never_runs(tmp_path, capsys):
         captured = capsys.readouterr()
         assert f"{run_file}: not drawn (in use by another process)" in captured.out
         assert "no run file in" in captured.err and "can be read now" in captured.err
+        # a gallery run refuses to overwrite the file (h5py's "w" would truncate it)
+        assert main(argv + ["--only", "ellipse-a0.1-b1"]) == 0
+        captured = capsys.readouterr()
+        assert f"refused: {run_file}: in use by another process" in captured.out
     finally:
         holder.kill()
+        holder.wait()
+    with h5py.File(run_file, "r") as f:  # intact (the holder itself touched its mtime)
+        assert f["history/t"][-1] == t_last
+    # a file made with other settings than the scenario file's is drawn, and says so
+    (runs / "ellipse-a0.1-b1.toml").write_text(
+        (RUNS / "ellipse-a0.1-b1.toml").read_text().replace("vertices = 220", "vertices = 200"))
+    assert main(argv + ["--draw-only"]) == 0
+    assert "other settings than the scenario file" in (out / "index.html").read_text()
 
 
 def test_an_interrupted_gallery_counts_no_run_it_never_started_as_reused(tmp_path, capsys,

@@ -225,9 +225,16 @@ def draw_gallery(items, out, quick, log=print):
             by_label[item.scenario.figure].append(item)
     figures = []
     for label, group in by_label.items():
-        runs = [read_run(item.path) for item in group]
-        for item, run in zip(group, runs):
+        runs = []
+        for item in group:
+            try:
+                run = read_run(item.path)
+            except (OSError, ValueError, KeyError) as exc:  # held by another process
+                why = "in use by another process" if "lock" in str(exc) else exc
+                log(f"{item.path}: not drawn ({why})")
+                continue
             item.warnings = warnings(run.scenario, run.history)
+            runs.append(run)
         runs = [r for r in runs if r.snapshots]
         if not runs:
             continue
