@@ -139,32 +139,15 @@ def _clip_cells(polygon, ci, cj, origin, h, shape):
 
 
 def cut_cells_shapely(vertices, h):
-    r"""Cut-cell geometry of a grid of size ``h`` laid over a CCW polygon.
-
-    Parameters
-    ----------
-    vertices : array_like, shape (N, 2)
-        Polygon vertices, counter-clockwise, not repeated at the end, not self-intersecting.
-    h : float
-        Cell size.
-
-    Returns
-    -------
-    CutCells
+    r"""The geometry of :func:`parametric.cutcell.cut_cells` (same parameters, result and
+    errors), by clipping.
 
     Notes
     -----
-    A piece lying exactly on a grid line is given to the cell on the polygon's side of it,
-    so it is counted once; a face whose other side is not kept has aperture 0. But a face
-    lying partly on the boundary and partly inside the polygon can come out a quarter or
-    half of a face wrong. Away from such coincidences of edges and grid lines, fractions,
-    apertures and pieces satisfy the divergence theorem cell by cell to round-off:
-    :math:`\theta_C h^2 = \tfrac{h^2}{2}(a_W + a_E) + \sum_p |p|\,(x_p - x_C)\,\nu_{p,x}`.
-
-    Raises
-    ------
-    ValueError
-        For a polygon that is not simple or not counter-clockwise, or ``h <= 0``.
+    A face lying partly on the boundary and partly inside the polygon can come out a
+    quarter or half of a face wrong. Away from such coincidences of edges and grid lines
+    the result satisfies the divergence theorem cell by cell to round-off, as
+    :func:`~parametric.cutcell.cut_cells`'s does everywhere.
     """
     v, h, origin, shape = validated(vertices, h)
     polygon = shapely.Polygon(v)
