@@ -17,6 +17,16 @@ from . import __version__
 from .errors import UserError
 
 
+def _locked(exc):
+    return isinstance(exc, OSError) and "lock" in str(exc)
+
+
+def unreadable(exc):
+    """Why a run file could not be read, for a one-line message: a file that another
+    process is writing is locked by HDF5."""
+    return "in use by another process" if _locked(exc) else str(exc)
+
+
 def _refuse_if_in_use(path):
     """Raise :class:`UserError` if another process holds ``path`` open (HDF5's file lock).
 
@@ -28,7 +38,7 @@ def _refuse_if_in_use(path):
     except FileNotFoundError:
         pass
     except OSError as exc:  # a file that is not HDF5 may be overwritten
-        if "lock" in str(exc):
+        if _locked(exc):
             raise UserError(f"{path}: in use by another process (a run is writing it); "
                             "choose another --out") from None
 

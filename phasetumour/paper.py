@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import SimulationError, UserError
+from .io import unreadable
 from .scenario import ScenarioError, load_scenario, simulation_text
 from .simulation import execute, prepare
 
@@ -132,6 +133,22 @@ def plan(files, out, quick=False):
     return runs
 
 
+def _file_state(path, scenario):
+    """What a run file says of itself: ``(steps, wall seconds, how it ended or None,
+    last t, whether it has ``scenario``'s settings)``.
+
+    Raises OSError, KeyError, IndexError or ValueError (a scenario that is not TOML) for a
+    file that is not a readable run file.
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        t = f["history/t"]
+        ended = str(f.attrs["ended"]) if "ended" in f.attrs else None
+        same = simulation_text(str(f.attrs.get("scenario"))) == simulation_text(scenario.text)
+        return t.shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0)), ended, float(t[-1]), same
+
+
 def finished(path, scenario):
     """``(steps, wall seconds, how it ended)`` of ``path`` if it is a run of ``scenario``
     that ended by itself, else None.
@@ -139,21 +156,16 @@ def finished(path, scenario):
     A run ends by itself when it reached t_end (``"done"``) or its solver stopped it
     (``"error: ..."``: the tissue vanished, the front would cross itself or reach the
     edge of D, a solver did not converge), which a rerun of the same code would only
-    repeat (after a fix, ``--rerun``); an interrupted or crashed run is run again. Scenarios that differ
-    only in how the paper shows them (:data:`~phasetumour.scenario.PRESENTATION_KEYS`)
-    are the same run.
+    repeat (after a fix, ``--rerun``); an interrupted or crashed run is run again.
+    Scenarios that differ only in how the paper shows them
+    (:data:`~phasetumour.scenario.PRESENTATION_KEYS`) are the same run.
     """
-    import h5py
-
     try:
-        with h5py.File(path, "r") as f:
-            ended = str(f.attrs.get("ended"))
-            if ((ended == "done" or ended.startswith("error:")) and simulation_text(
-                    str(f.attrs.get("scenario"))) == simulation_text(scenario.text)):
-                return (f["history/t"].shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0)),
-                        ended)
-    except (OSError, KeyError, ValueError):  # ValueError: not TOML, from another program
-        pass
+        steps, seconds, ended, _, same = _file_state(path, scenario)
+    except (OSError, KeyError, IndexError, ValueError):  # ValueError: not TOML
+        return None
+    if same and ended is not None and (ended == "done" or ended.startswith("error:")):
+        return steps, seconds, ended
     return None
 
 
@@ -194,27 +206,20 @@ def run_all(runs, quiet=False, log=print, rerun=False):
 def existing(runs, log=print):
     """The planned runs whose files exist and can be read, with how each ended (an
     unfinished file: how far it got); nothing is run or written."""
-    import h5py
-
     found = []
     for item in runs:
         if not item.path.is_file():
             continue
         try:
-            with h5py.File(item.path, "r") as f:
-                t = f["history/t"]
-                item.steps = t.shape[0] - 1
-                item.seconds = float(f.attrs.get("wall_seconds", 0.0))
-                item.reason = (str(f.attrs["ended"]) if "ended" in f.attrs else
-                               f"unfinished: stopped at t = {t[-1]:g} of "
-                               f"{item.scenario.output.t_end:g}")
-                if simulation_text(str(f.attrs.get("scenario"))) != simulation_text(
-                        item.scenario.text):
-                    item.reason += " (made with other settings than the scenario file's)"
+            item.steps, item.seconds, ended, t_last, same = _file_state(item.path,
+                                                                        item.scenario)
         except (OSError, KeyError, IndexError, ValueError) as exc:
-            why = "in use by another process" if "lock" in str(exc) else exc
-            log(f"{item.path}: not drawn ({why})")
+            log(f"{item.path}: not drawn ({unreadable(exc)})")
             continue
+        item.reason = ended if ended is not None else (
+            f"unfinished: stopped at t = {t_last:g} of {item.scenario.output.t_end:g}")
+        if not same:
+            item.reason += " (made with other settings than the scenario file's)"
         found.append(item)
     return found
 

@@ -22,7 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..diagnostics import warnings
-from ..io import read_run
+from ..io import read_run, unreadable
 from ..model import Model, radial_pressure
 from . import meshes, panels
 from .compare import matching_times, same_time
@@ -230,8 +230,7 @@ def draw_gallery(items, out, quick, log=print):
             try:
                 run = read_run(item.path)
             except (OSError, ValueError, KeyError) as exc:  # held by another process
-                why = "in use by another process" if "lock" in str(exc) else exc
-                log(f"{item.path}: not drawn ({why})")
+                log(f"{item.path}: not drawn ({unreadable(exc)})")
                 continue
             item.warnings = warnings(run.scenario, run.history)
             runs.append(run)
