@@ -21,7 +21,14 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 import numpy as np
 
 from .errors import SimulationError
-from .kernels import projected_sor
+from .kernels import complementarity, projected_sor_rows
+
+
+def _with_neighbours(stencil, mask):
+    """``mask`` and every cell sharing a face with it."""
+    out = mask.copy()
+    out[stencil.indices[np.repeat(mask, np.diff(stencil.indptr))]] = True
+    return out
 
 
 class TimeStepError(ValueError):
@@ -59,7 +66,8 @@ class AllenCahn:
         :math:`\varepsilon = 0.05, b = 1, h = 0.0094`, and 15 against 12 at
         :math:`\varepsilon = 0.075, b = 0.1, h = 0.0234`; no fixed factor did better.
     tol : float
-        Stop when a sweep changes no value by more than ``tol``.
+        Stop when the complementarity residual (the step a projected Jacobi sweep
+        would take, in units of :math:`\varphi`) is below ``tol`` in every cell.
     """
 
     def __init__(self, epsilon, b, alpha, dt, omega=None, tol=1e-9, maxiter=20000,
@@ -72,7 +80,8 @@ class AllenCahn:
             raise ValueError(f"omega must lie in (0, 2), got {omega}")
         self.epsilon, self.b, self.alpha, self.dt = float(epsilon), float(b), float(alpha), float(dt)
         self.omega, self.tol, self.maxiter = omega, float(tol), int(maxiter)
-        self.last_sweeps = 0
+        self.last_sweeps, self.last_residual, self.last_rows = 0, 0.0, 0
+        self.max_rounds = 50
 
     def relaxation(self, h):
         """The over-relaxation factor used on a grid whose finest cells have size ``h``."""
@@ -109,18 +118,43 @@ class AllenCahn:
         return np.sqrt(np.clip(1.0 - phi_old * phi_old, 0.0, None)) * u / self.alpha
 
     def step(self, grid, phi_old, u):
-        """Solve for :math:`\\varphi^{n+1}` given :math:`\\varphi^n` and :math:`u^n`."""
+        r"""Solve for :math:`\varphi^{n+1}` given :math:`\varphi^n` and :math:`u^n`.
+
+        Only the cells that can move are swept: the band :math:`|\varphi^n| < 1` and its
+        neighbours. Then the complementarity residual (:func:`~phasetumour.kernels.complementarity`)
+        is computed in every cell; cells where it exceeds ``tol`` (a bulk cell the
+        forcing pushes off its obstacle, a front that moved by more than a cell) join
+        the swept set with their neighbours, until it is below ``tol`` everywhere. The
+        result is the solution of the whole VI, found at the cost of the band.
+        """
         phi_old = np.ascontiguousarray(phi_old, dtype=np.float64)
         forcing = np.ascontiguousarray(self.forcing(u, phi_old), dtype=np.float64)
         phi = phi_old.copy()
         st = grid.stencil
-        sweeps, change = projected_sor(st.indptr, st.indices, st.weight, st.diag, grid.area,
-                                       phi_old, forcing, self.epsilon, self.b, self.dt,
-                                       self.relaxation(grid.h.min()), self.tol,
-                                       self.maxiter, phi)
-        if change >= self.tol:
-            raise SimulationError(f"projected SOR stopped at change {change:.3g} after {sweeps} sweeps")
-        self.last_sweeps = sweeps
+        omega = self.relaxation(grid.h.min())
+        swept = _with_neighbours(st, np.abs(phi_old) < 1.0)
+        residual = np.empty(grid.n_cells)
+        sweeps = 0
+        for _ in range(self.max_rounds):
+            rows = np.flatnonzero(swept)
+            done, change = projected_sor_rows(st.indptr, st.indices, st.weight, grid.area,
+                                              phi_old, forcing, self.epsilon, self.b,
+                                              self.dt, omega, self.tol,
+                                              self.maxiter - sweeps, rows, phi)
+            sweeps += done
+            largest = complementarity(st.indptr, st.indices, st.weight, grid.area, phi_old,
+                                      forcing, self.epsilon, self.b, self.dt, phi, residual)
+            if largest < self.tol:
+                break
+            if sweeps >= self.maxiter:
+                raise SimulationError(f"projected SOR stopped at complementarity residual "
+                                      f"{largest:.3g} after {sweeps} sweeps")
+            swept |= _with_neighbours(st, residual >= self.tol)
+        else:
+            raise SimulationError(f"projected SOR: complementarity residual {largest:.3g} "
+                                  f"after {self.max_rounds} extensions of the swept cells")
+        self.last_sweeps, self.last_residual = sweeps, float(largest)
+        self.last_rows = int(swept.sum())
         return phi
 
     def curvature(self, phi, phi_old, u, kappa):

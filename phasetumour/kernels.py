@@ -52,8 +52,8 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, Q, alpha,
 
 
 @jit
-def projected_sor(indptr, indices, weight, diag, area, phi_old, forcing, epsilon, b, dt,
-                  omega, tol, maxiter, phi):
+def projected_sor_rows(indptr, indices, weight, area, phi_old, forcing, epsilon, b, dt,
+                       omega, tol, maxiter, rows, phi):
     r"""Projected SOR for the double-obstacle Allen-Cahn VI (``equation_phase_FEM_v``).
 
     Solves, with :math:`K` the finite-volume stiffness (:math:`-|C|\Delta_h`),
@@ -63,27 +63,27 @@ def projected_sor(indptr, indices, weight, diag, area, phi_old, forcing, epsilon
         + b\varepsilon K\varphi = |C|\left(\tfrac{\varepsilon}{\Delta t}\varphi^n + f\right)
         \quad\text{subject to } |\varphi| \le 1,
 
-    in the complementarity sense, ``phi`` (the initial guess) updated in place. The
+    in the complementarity sense, sweeping only the cells ``rows`` (the others held
+    fixed), ``phi`` (the initial guess) updated in place. The
     matrix is an SPD M-matrix iff :math:`\Delta t < \varepsilon^2/b`, and PSOR then
     converges for :math:`0 < \omega < 2`. Returns the number of sweeps and the last
     sweep's largest change.
     """
-    n = indptr.size - 1
     mass = epsilon / dt - b / epsilon
     diffusion = b * epsilon
     change = 0.0
     sweeps = 0
     for sweep in range(maxiter):
         change = 0.0
-        for i in range(n):
+        for r in range(rows.size):
+            i = rows[r]
             a_ii = area[i] * mass
             s = area[i] * (epsilon / dt * phi_old[i] + forcing[i])
             for k in range(indptr[i], indptr[i + 1]):
-                j = indices[k]
-                if j != i:
-                    w = diffusion * weight[k]
-                    a_ii += w
-                    s += w * phi[j]
+                w = weight[k]
+                if w != 0.0:
+                    a_ii += diffusion * w
+                    s += diffusion * w * phi[indices[k]]
             new = phi[i] + omega * (s / a_ii - phi[i])
             if new > 1.0:
                 new = 1.0
@@ -97,3 +97,39 @@ def projected_sor(indptr, indices, weight, diag, area, phi_old, forcing, epsilon
         if change < tol:
             break
     return sweeps, change
+
+
+@jit
+def complementarity(indptr, indices, weight, area, phi_old, forcing, epsilon, b, dt, phi,
+                    residual):
+    r"""Natural residual of the Allen-Cahn VI in every cell, in units of :math:`\varphi`:
+
+    .. math::
+        \rho_i = \left|\varphi_i - \Pi_{[-1,1]}\!\left(\varphi_i - r_i/a_{ii}\right)\right|,
+
+    zero exactly where the complementarity conditions hold (``r = 0`` on the free set,
+    ``r <= 0`` at 1, ``r >= 0`` at -1), with :math:`r` the residual of
+    :func:`projected_sor_rows`'s system and :math:`a_{ii}` its diagonal. Fills ``residual``
+    and returns its largest value.
+    """
+    mass = epsilon / dt - b / epsilon
+    diffusion = b * epsilon
+    largest = 0.0
+    for i in range(indptr.size - 1):
+        a_ii = area[i] * mass
+        s = area[i] * (epsilon / dt * phi_old[i] + forcing[i])
+        for k in range(indptr[i], indptr[i + 1]):
+            w = weight[k]
+            if w != 0.0:
+                a_ii += diffusion * w
+                s += diffusion * w * phi[indices[k]]
+        target = s / a_ii
+        if target > 1.0:
+            target = 1.0
+        elif target < -1.0:
+            target = -1.0
+        rho = abs(target - phi[i])
+        residual[i] = rho
+        if rho > largest:
+            largest = rho
+    return largest

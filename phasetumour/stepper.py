@@ -16,7 +16,7 @@ import numpy as np
 
 from .allen_cahn import AllenCahn
 from .errors import SimulationError
-from .contour import total_curvature
+from .topology import total_curvature
 from .grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
 from .grid.transfer import Transfer
 from .model import mass_balance_rhs
@@ -62,11 +62,13 @@ class PhaseFieldStepper:
                                     tol=config.ac_tol, coupling=config.coupling)
         self.pressure = PressureSolver(model.Q, model.alpha, model.beta, config.epsilon,
                                        tol=config.pressure_tol,
+                                       step_tol=config.pressure_step_tol,
                                        consistent=config.coupling == "consistent")
         self.timings = dict.fromkeys(("pressure_setup", "pressure_solve", "allen_cahn",
                                       "regrid"), 0.0)
         self.regrids = 0
-        self.last = {"pressure_iterations": 0, "ac_sweeps": 0}
+        self.last = {"pressure_iterations": 0, "pressure_residual": 0.0, "ac_sweeps": 0,
+                     "ac_residual": 0.0}
 
     def initial_state(self):
         """:math:`\\varphi^0` (``phiid``), :math:`\\tilde\\kappa^0` and the pressure."""
@@ -99,6 +101,7 @@ class PhaseFieldStepper:
             kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa)
         self.timings["allen_cahn"] += time.perf_counter() - start
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
+        self.last["ac_residual"] = self.allen_cahn.last_residual
         new = State((state.step + 1) * self.dt, state.step + 1, state.grid, phi, state.u,
                     kappa, state.margin)
         self._check(new)
@@ -125,6 +128,7 @@ class PhaseFieldStepper:
         self.timings["pressure_setup"] += info.setup_seconds
         self.timings["pressure_solve"] += info.solve_seconds
         self.last["pressure_iterations"] = info.iterations
+        self.last["pressure_residual"] = info.residual
 
     def _check(self, state):
         band = np.abs(state.phi) < 1.0
@@ -148,7 +152,9 @@ class PhaseFieldStepper:
                 "curvature_integral": curvature, "mass_rhs": rhs, "u_min": u_min,
                 "cells": float(state.grid.n_cells),
                 "pressure_iterations": float(self.last["pressure_iterations"]),
-                "ac_sweeps": float(self.last["ac_sweeps"])}
+                "pressure_residual": float(self.last["pressure_residual"]),
+                "ac_sweeps": float(self.last["ac_sweeps"]),
+                "ac_residual": float(self.last["ac_residual"])}
 
     def snapshot(self, state):
         """Arrays of a snapshot: cell centres and sizes, phi and u."""

@@ -1,4 +1,5 @@
-"""Total curvature of the zero contour: -2 pi per component, +2 pi per hole."""
+"""Total curvature of the zero contour: -2 pi per component, +2 pi per hole, traced
+(the reference) and counted from the topology on the band (what the history uses)."""
 
 import numpy as np
 import pytest
@@ -6,6 +7,7 @@ import pytest
 from phasetumour.contour import total_curvature, zero_contours
 from phasetumour.grid.refinement import Levels, grid_for_shape
 from phasetumour.phasefield import initial_phi
+from phasetumour import topology
 
 SHAPES = {
     "circle": (lambda x, y: 1.5 - np.hypot(x, y), -2.0, 2 * np.pi * 1.5),
@@ -23,6 +25,20 @@ def test_total_curvature_counts_components_and_holes(name):
     grid = grid_for_shape(levels, sdf, 0.3)
     phi = initial_phi(sdf(grid.x, grid.y), 0.075)
     assert total_curvature(grid, phi) == pytest.approx(turns * np.pi, abs=1e-9)
+    assert topology.total_curvature(grid, phi) == pytest.approx(turns * np.pi, abs=1e-12)
     lines = zero_contours(grid, phi)
     contour_length = sum(np.hypot(*np.diff(line, axis=0).T).sum() for line in lines)
     assert contour_length == pytest.approx(length, rel=2e-3)
+
+
+def test_a_diagonal_contact_neither_joins_nor_closes_a_hole():
+    """Two squares of the finest lattice touching at a corner: two components (the
+    4-connectivity of test_merging), and the complement has no hole."""
+    levels = Levels.from_sizes(1.0, 0.125, 0.125, 0.125)
+    grid = grid_for_shape(levels, lambda x, y: -np.ones_like(x), 0.0)
+    phi = -np.ones(grid.n_cells)
+    for ci, cj in ((7, 7), (8, 8)):
+        phi[(grid.i == ci) & (grid.j == cj)] = 1.0
+    assert topology.euler_characteristic(grid, phi) == 2
+    phi[(grid.i == 7) & (grid.j == 8)] = 1.0  # now an L of three: one component
+    assert topology.euler_characteristic(grid, phi) == 1

@@ -35,8 +35,13 @@ class PhaseFieldConfig:
         Target cell sizes on the interface band, inside (``phi = 1``) and outside (``phi = -1``).
     buffer : float
         Width of the band of fine cells added around ``|phi| < 1``.
-    pressure_tol, ac_tol : float
-        Relative tolerance of the pressure solve and tolerance of the Allen-Cahn solve.
+    pressure_tol : float
+        Relative residual of the first pressure solve on a grid, and the floor of all.
+    pressure_step_tol : float
+        Fraction of its warm start's residual a later pressure solve leaves
+        (:mod:`phasetumour.pressure`); 0 solves every step to ``pressure_tol``.
+    ac_tol : float
+        Complementarity residual at which the Allen-Cahn solve stops.
     coupling : str
         How pressure and curvature enter the diffuse interface: ``"paper"`` (the paper's
         scheme) or ``"consistent"`` (DESIGN.md section 2, the default).
@@ -52,6 +57,7 @@ class PhaseFieldConfig:
     pressure_tol: float
     ac_tol: float
     coupling: str = "consistent"
+    pressure_step_tol: float = 0.01
 
 
 @dataclass(frozen=True)
