@@ -21,14 +21,22 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 import numpy as np
 
 from .errors import SimulationError
-from .kernels import complementarity, projected_sor_rows
+from .kernels import allen_cahn_inverse_diagonal, complementarity, dilate, projected_sor_rows
 
 
 def _with_neighbours(stencil, mask):
     """``mask`` and every cell sharing a face with it."""
-    out = mask.copy()
-    out[stencil.indices[np.repeat(mask, np.diff(stencil.indptr))]] = True
+    out = np.empty(mask.size, dtype=np.bool_)
+    dilate(stencil.indptr, stencil.indices, mask, out)
     return out
+
+
+def _red_black(grid, rows):
+    """``rows`` with the cells of even i + j first: on the uniform band consecutive
+    updates then never depend on each other (the sweep is a red-black SOR, whose rate
+    equals the lexicographic one for the five-point stencil)."""
+    odd = ((grid.i[rows] + grid.j[rows]) & 1).astype(bool)
+    return np.concatenate([rows[~odd], rows[odd]])
 
 
 class TimeStepError(ValueError):
@@ -82,6 +90,8 @@ class AllenCahn:
         self.omega, self.tol, self.maxiter = omega, float(tol), int(maxiter)
         self.last_sweeps, self.last_residual, self.last_rows = 0, 0.0, 0
         self.max_rounds = 50
+        self._previous = None
+        self._diagonal_of = None
 
     def relaxation(self, h):
         """The over-relaxation factor used on a grid whose finest cells have size ``h``."""
@@ -128,22 +138,24 @@ class AllenCahn:
         result is the solution of the whole VI, found at the cost of the band.
         """
         phi_old = np.ascontiguousarray(phi_old, dtype=np.float64)
-        forcing = np.ascontiguousarray(self.forcing(u, phi_old), dtype=np.float64)
-        phi = phi_old.copy()
+        forcing = self.forcing(u, phi_old)
+        source = grid.area * (self.epsilon / self.dt * phi_old + forcing)
+        diagonal = self._diagonal(grid)
+        diffusion = self.b * self.epsilon
+        phi = self._guess(grid, phi_old)
         st = grid.stencil
         omega = self.relaxation(grid.h.min())
-        swept = _with_neighbours(st, np.abs(phi_old) < 1.0)
+        swept = _with_neighbours(st, (np.abs(phi_old) < 1.0) | (phi != phi_old))
         residual = np.empty(grid.n_cells)
         sweeps = 0
         for _ in range(self.max_rounds):
-            rows = np.flatnonzero(swept)
-            done, change = projected_sor_rows(st.indptr, st.indices, st.weight, grid.area,
-                                              phi_old, forcing, self.epsilon, self.b,
-                                              self.dt, omega, self.tol,
+            rows = _red_black(grid, np.flatnonzero(swept))
+            done, change = projected_sor_rows(st.indptr, st.indices, st.weight, source,
+                                              diagonal, diffusion, omega, self.tol,
                                               self.maxiter - sweeps, rows, phi)
             sweeps += done
-            largest = complementarity(st.indptr, st.indices, st.weight, grid.area, phi_old,
-                                      forcing, self.epsilon, self.b, self.dt, phi, residual)
+            largest = complementarity(st.indptr, st.indices, st.weight, source, diagonal,
+                                      diffusion, phi, residual)
             if largest < self.tol:
                 break
             if sweeps >= self.maxiter:
@@ -155,7 +167,26 @@ class AllenCahn:
                                   f"after {self.max_rounds} extensions of the swept cells")
         self.last_sweeps, self.last_residual = sweeps, float(largest)
         self.last_rows = int(swept.sum())
+        self._previous = (grid, phi_old)
         return phi
+
+    def _diagonal(self, grid):
+        """The reciprocal of the matrix diagonal on ``grid`` (kept while the grid is)."""
+        if self._diagonal_of is not grid:
+            self._diagonal_values = np.empty(grid.n_cells)
+            allen_cahn_inverse_diagonal(grid.stencil.indptr, grid.stencil.weight, grid.area,
+                                self.epsilon / self.dt - self.b / self.epsilon,
+                                self.b * self.epsilon, self._diagonal_values)
+            self._diagonal_of = grid
+        return self._diagonal_values
+
+    def _guess(self, grid, phi_old):
+        r"""The start of the sweeps: :math:`\Pi_{[-1,1]}(2\varphi^n - \varphi^{n-1})` when
+        the last step ran on the same grid, else :math:`\varphi^n`. A front moving
+        steadily leaves an error of second order in :math:`\Delta t` instead of first."""
+        if self._previous is None or self._previous[0] is not grid:
+            return phi_old.copy()
+        return np.clip(2.0 * phi_old - self._previous[1], -1.0, 1.0)
 
     def curvature(self, phi, phi_old, u, kappa):
         r"""Curvature extension (``curv_ext``) on the new interface, ``kappa`` elsewhere:

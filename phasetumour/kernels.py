@@ -52,8 +52,20 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, Q, alpha,
 
 
 @jit
-def projected_sor_rows(indptr, indices, weight, area, phi_old, forcing, epsilon, b, dt,
-                       omega, tol, maxiter, rows, phi):
+def allen_cahn_inverse_diagonal(indptr, weight, area, mass, diffusion, out):
+    r"""Reciprocal of the diagonal :math:`a_{ii} = |C_i|\,m + b\varepsilon\sum_f \ell_f/d_f` of
+    the Allen-Cahn matrix of :func:`projected_sor_rows`, with
+    :math:`m = \varepsilon/\Delta t - b/\varepsilon`."""
+    for i in range(indptr.size - 1):
+        total = area[i] * mass
+        for k in range(indptr[i], indptr[i + 1]):
+            total += diffusion * weight[k]
+        out[i] = 1.0 / total
+
+
+@jit
+def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omega, tol,
+                       maxiter, rows, phi):
     r"""Projected SOR for the double-obstacle Allen-Cahn VI (``equation_phase_FEM_v``).
 
     Solves, with :math:`K` the finite-volume stiffness (:math:`-|C|\Delta_h`),
@@ -63,35 +75,28 @@ def projected_sor_rows(indptr, indices, weight, area, phi_old, forcing, epsilon,
         + b\varepsilon K\varphi = |C|\left(\tfrac{\varepsilon}{\Delta t}\varphi^n + f\right)
         \quad\text{subject to } |\varphi| \le 1,
 
-    in the complementarity sense, sweeping only the cells ``rows`` (the others held
-    fixed), ``phi`` (the initial guess) updated in place. The
-    matrix is an SPD M-matrix iff :math:`\Delta t < \varepsilon^2/b`, and PSOR then
-    converges for :math:`0 < \omega < 2`. Returns the number of sweeps and the last
-    sweep's largest change.
+    in the complementarity sense, sweeping only the cells ``rows`` in their order (the
+    others held fixed), ``phi`` (the initial guess) updated in place. ``source`` is the
+    right-hand side, ``inverse`` the reciprocal of the matrix diagonal
+    (:func:`allen_cahn_diagonal`) and
+    ``diffusion`` :math:`= b\varepsilon`; the stencil weights vanish on the diagonal, so a
+    row is one branch-free sum. The matrix is an SPD M-matrix iff
+    :math:`\Delta t < \varepsilon^2/b`, and PSOR then converges for :math:`0 < \omega < 2`.
+    Returns the number of sweeps and the last sweep's largest change.
     """
-    mass = epsilon / dt - b / epsilon
-    diffusion = b * epsilon
     change = 0.0
     sweeps = 0
     for sweep in range(maxiter):
         change = 0.0
         for r in range(rows.size):
             i = rows[r]
-            a_ii = area[i] * mass
-            s = area[i] * (epsilon / dt * phi_old[i] + forcing[i])
+            s = source[i]
             for k in range(indptr[i], indptr[i + 1]):
-                w = weight[k]
-                if w != 0.0:
-                    a_ii += diffusion * w
-                    s += diffusion * w * phi[indices[k]]
-            new = phi[i] + omega * (s / a_ii - phi[i])
-            if new > 1.0:
-                new = 1.0
-            elif new < -1.0:
-                new = -1.0
-            delta = abs(new - phi[i])
-            if delta > change:
-                change = delta
+                s += diffusion * weight[k] * phi[indices[k]]
+            old = phi[i]
+            new = old + omega * (s * inverse[i] - old)
+            new = min(1.0, max(-1.0, new))
+            change = max(change, abs(new - old))
             phi[i] = new
         sweeps = sweep + 1
         if change < tol:
@@ -100,8 +105,7 @@ def projected_sor_rows(indptr, indices, weight, area, phi_old, forcing, epsilon,
 
 
 @jit
-def complementarity(indptr, indices, weight, area, phi_old, forcing, epsilon, b, dt, phi,
-                    residual):
+def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, residual):
     r"""Natural residual of the Allen-Cahn VI in every cell, in units of :math:`\varphi`:
 
     .. math::
@@ -109,27 +113,29 @@ def complementarity(indptr, indices, weight, area, phi_old, forcing, epsilon, b,
 
     zero exactly where the complementarity conditions hold (``r = 0`` on the free set,
     ``r <= 0`` at 1, ``r >= 0`` at -1), with :math:`r` the residual of
-    :func:`projected_sor_rows`'s system and :math:`a_{ii}` its diagonal. Fills ``residual``
-    and returns its largest value.
+    :func:`projected_sor_rows`'s system and :math:`a_{ii}` its diagonal (``inverse``
+    holds :math:`1/a_{ii}`). Fills
+    ``residual`` and returns its largest value.
     """
-    mass = epsilon / dt - b / epsilon
-    diffusion = b * epsilon
     largest = 0.0
     for i in range(indptr.size - 1):
-        a_ii = area[i] * mass
-        s = area[i] * (epsilon / dt * phi_old[i] + forcing[i])
+        s = source[i]
         for k in range(indptr[i], indptr[i + 1]):
-            w = weight[k]
-            if w != 0.0:
-                a_ii += diffusion * w
-                s += diffusion * w * phi[indices[k]]
-        target = s / a_ii
-        if target > 1.0:
-            target = 1.0
-        elif target < -1.0:
-            target = -1.0
-        rho = abs(target - phi[i])
+            s += diffusion * weight[k] * phi[indices[k]]
+        rho = abs(min(1.0, max(-1.0, s * inverse[i])) - phi[i])
         residual[i] = rho
-        if rho > largest:
-            largest = rho
+        largest = max(largest, rho)
     return largest
+
+
+@jit
+def dilate(indptr, indices, mask, out):
+    """``out``: ``mask`` and every cell sharing a face with it."""
+    for i in range(indptr.size - 1):
+        hit = mask[i]
+        if not hit:
+            for k in range(indptr[i], indptr[i + 1]):
+                if mask[indices[k]]:
+                    hit = True
+                    break
+        out[i] = hit

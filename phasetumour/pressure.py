@@ -18,6 +18,10 @@ solve on the same grid stops once that residual is reduced by ``step_tol`` (or b
 ``tol`` times the right-hand side): the pressure then lags the exact one of the step by
 a fraction ``step_tol`` of what one first-order step of the velocity
 :math:`V = u/\alpha` changes anyway. The first solve on a grid goes to ``tol``.
+Measured on three radial scenarios to t = 0.5 (radial-a1-b0.1, its consistent twin and
+radial-a1-g0.1): ``step_tol = 0.1`` moved the relative radius error by at most 6e-7
+against solving every step to 1e-8, with 3.1 CG iterations a step instead of 10 to 12;
+0.3 moved it by 4e-6 with 2.1 iterations.
 """
 
 import time
@@ -63,7 +67,7 @@ class PressureSolver:
         instead of :math:`\\delta(\\varphi)` (docs/design.md, couplings).
     """
 
-    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, step_tol=0.01, maxiter=500,
+    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, step_tol=0.1, maxiter=500,
                  consistent=False):
         self.Q, self.alpha, self.beta, self.epsilon = float(Q), float(alpha), float(beta), float(epsilon)
         self.consistent = bool(consistent)

@@ -63,7 +63,10 @@ def test_compiled_vcycle_matches_pyamg_on_the_same_levels(problem):
     mg = solver.multigrid
     b = np.where(mg.active[:grid.n_cells] == 1, b, 0.0)
     reference = as_pyamg(mg)
-    x_ref = reference.solve(b, x0=np.zeros_like(b), maxiter=1, cycle="V", tol=0.0)
+    order = mg.hierarchy.level_order(0)
+    x_ref = np.empty_like(b)
+    x_ref[order] = reference.solve(b[order], x0=np.zeros_like(b), maxiter=1, cycle="V",
+                                   tol=0.0)
     x = mg.vcycle(b)
     assert np.abs(x - x_ref).max() < 1e-12 * np.abs(x_ref).max()
 

@@ -30,6 +30,7 @@ class Multigrid:
         self.active = np.zeros(h.cell_offset[-1], dtype=np.int8)
         self._xs = np.zeros(h.cell_offset[-1])
         self._bs = np.zeros(h.cell_offset[-1])
+        self.inverse = np.ones(h.cell_offset[-1])
         self.coarse_inverse = None
 
     @property
@@ -46,6 +47,8 @@ class Multigrid:
         """Active cells and coarse operators from the fine values."""
         h = self.hierarchy
         kernels.galerkin(*self.pattern, h.entry_map, self.data, self.active)
+        kernels.inverse_diagonal(h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices,
+                                 self.data, self.inverse)
         self.coarse_inverse = kernels.coarse_inverse(h.sizes, h.cell_offset, h.nnz_offset,
                                                      h.indptr, h.indices, self.data)
 
@@ -53,11 +56,14 @@ class Multigrid:
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
         n = self.hierarchy.sizes[0]
         self._bs[:n] = b
-        kernels.vcycle(*self.pattern, self.data, self.active, self.coarse_inverse,
+        kernels.vcycle(*self.pattern, self.hierarchy.order, self.inverse, self.data,
+                       self.active,
+                       self.coarse_inverse,
                        self.omega, self._xs, self._bs)
         return self._xs[:n].copy()
 
     def cg(self, rhs, u, rtol, rtol0, maxiter):
         """Preconditioned CG in place on ``u``; see :func:`kernels.pcg`."""
-        return kernels.pcg(*self.pattern, self.data, self.active, self.coarse_inverse,
-                           self.omega, rhs, u, rtol, rtol0, maxiter, self._xs, self._bs)
+        return kernels.pcg(*self.pattern, self.hierarchy.order, self.inverse, self.data,
+                           self.active,
+                           self.coarse_inverse, self.omega, rhs, u, rtol, rtol0, maxiter, self._xs, self._bs)

@@ -19,6 +19,12 @@ are the finite-volume operators of the coarser trees, each face carrying the sum
 transmissibility of the fine faces it covers, and the sums of the Robin terms on the
 diagonal: the aggregates are the cells of the coarser quadtree.
 
+Gauss-Seidel visits the cells of each level in red-black order (by the parity of
+:math:`i + j` on the cell's own level, each colour in Morton order): the faces of a
+uniform patch join cells of opposite colours, so consecutive updates rarely wait on
+each other, and red-black Gauss-Seidel smooths at least as well as the lexicographic
+sweep.
+
 Rows that are the identity (cells with :math:`\varphi = -1` whose neighbours all have
 :math:`\varphi = -1`, where :math:`u = 0`) are left out of the coarse levels: a coarse
 cell is active when one of its children is.
@@ -49,6 +55,9 @@ class TreeHierarchy:
     entry_map : ndarray of int64
         For each stored entry of every level but the last, the stored entry of the
         next level it is summed into.
+    order : ndarray of int64
+        For every level, its cells in the order of a forward Gauss-Seidel sweep (red
+        then black).
     """
 
     sizes: np.ndarray
@@ -58,6 +67,7 @@ class TreeHierarchy:
     indices: np.ndarray
     aggregate: np.ndarray
     entry_map: np.ndarray
+    order: np.ndarray
 
     @property
     def n_levels(self):
@@ -69,6 +79,10 @@ class TreeHierarchy:
         n = self.sizes[level]
         indptr = self.indptr[c0:c0 + n + 1]
         return indptr, self.indices[self.nnz_offset[level]:self.nnz_offset[level + 1]]
+
+    def level_order(self, level):
+        """Forward sweep order of ``level``'s cells."""
+        return self.order[self.cell_offset[level]:self.cell_offset[level + 1]]
 
     def level_aggregate(self, level):
         """Next-level cell of each cell of ``level`` (not for the last level)."""
@@ -103,11 +117,13 @@ def build_hierarchy(grid, max_coarse=64):
     pattern = sp.csr_matrix((np.ones(st.indices.size), st.indices, st.indptr), shape=(n, n))
     level, i, j = grid.level, grid.i, grid.j
     sizes, indptrs, indices, aggregates, maps = [n], [st.indptr], [st.indices], [], []
+    orders = [red_black(i, j)]
     while True:
         coarse = _coarsen(level, i, j, max_coarse)
         if coarse is None:
             break
         aggregate, level, i, j = coarse
+        orders.append(red_black(i, j))
         nc = level.size
         P = sp.csr_matrix((np.ones(aggregate.size), (np.arange(aggregate.size), aggregate)),
                           shape=(aggregate.size, nc))
@@ -136,4 +152,10 @@ def build_hierarchy(grid, max_coarse=64):
         indptr=np.concatenate(indptrs).astype(np.int64),
         indices=np.concatenate(indices).astype(np.int64),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
-        entry_map=np.concatenate(maps) if maps else empty)
+        entry_map=np.concatenate(maps) if maps else empty,
+        order=np.concatenate(orders).astype(np.int64))
+
+
+def red_black(i, j):
+    """Cells with even :math:`i + j` first, then odd, each in their given order."""
+    return np.argsort((i + j) & 1, kind="stable").astype(np.int64)

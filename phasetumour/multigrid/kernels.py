@@ -2,7 +2,7 @@ r"""Compiled kernels of the tree multigrid: Galerkin refresh, V-cycle and PCG.
 
 They run on the flattened arrays of a :class:`~phasetumour.multigrid.hierarchy.TreeHierarchy`
 (``sizes``, ``cell_offset``, ``nnz_offset``, ``indptr``, ``indices``, ``aggregate``,
-``entry_map``), the stored values of every level in one array ``data`` (level 0 first,
+``entry_map``, ``order``), the stored values of every level in one array ``data`` (level 0 first,
 the fine matrix) and one ``active`` flag per cell of every level. Inactive rows are the
 identity with zero right-hand side and are skipped. The reference of the V-cycle is
 pyamg's own cycle on the same levels (:func:`phasetumour.multigrid.solver.as_pyamg`).
@@ -70,30 +70,39 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
 
 
 @jit
-def _gauss_seidel(indptr, indices, data, p0, e0, c0, n, active, x, b, forward):
-    for step in range(n):
-        i = step if forward else n - 1 - step
-        if not active[c0 + i]:
-            continue
-        s = b[c0 + i]
-        diag = 1.0
-        for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-            j = indices[e0 + k]
-            if j == i:
-                diag = data[e0 + k]
-            else:
-                s -= data[e0 + k] * x[c0 + j]
-        x[c0 + i] = s / diag
+def inverse_diagonal(sizes, cell_offset, nnz_offset, indptr, indices, data, out):
+    """``out``: the reciprocal of every level's diagonal, over all levels' cells."""
+    for lev in range(sizes.size):
+        c0, p0, e0 = cell_offset[lev], cell_offset[lev] + lev, nnz_offset[lev]
+        for i in range(sizes[lev]):
+            for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
+                if indices[e0 + k] == i:
+                    out[c0 + i] = 1.0 / data[e0 + k]
 
 
 @jit
-def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, data, active,
-           cinv, omega, x, b):
+def _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, x, b,
+                  forward):
+    # x_i += (b_i - sum_j a_ij x_j) / a_ii: the diagonal term cancels, no branch per entry
+    for step in range(n):
+        i = order[c0 + step] if forward else order[c0 + n - 1 - step]
+        if not active[c0 + i]:
+            continue
+        s = b[c0 + i]
+        for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
+            s -= data[e0 + k] * x[c0 + indices[e0 + k]]
+        x[c0 + i] += s * inverse[c0 + i]
+
+
+@jit
+def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, inverse,
+           data, active, cinv, omega, x, b):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
     ``b[:sizes[0]]`` holds the right-hand side; the result is ``x[:sizes[0]]``. Forward
     Gauss-Seidel before the coarse correction and backward after it keep the cycle
-    symmetric, so it preconditions CG. The restricted residual is scaled by ``omega``
+    symmetric, so it preconditions CG; ``order`` is each level's forward sweep order and
+    ``inverse`` the reciprocal diagonal (:func:`inverse_diagonal`). The restricted residual is scaled by ``omega``
     (over-correction: piecewise-constant interpolation makes the Galerkin operator too
     stiff for smooth errors, by about two in two dimensions).
     """
@@ -105,7 +114,8 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, data, act
         n = sizes[lev]
         for i in range(n):
             x[c0 + i] = 0.0
-        _gauss_seidel(indptr, indices, data, p0, e0, c0, n, active, x, b, True)
+        _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, x, b,
+                      True)
         for I in range(sizes[lev + 1]):
             b[c1 + I] = 0.0
         for i in range(n):
@@ -128,8 +138,8 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, data, act
         for i in range(n):
             if active[c0 + i]:
                 x[c0 + i] += x[c1 + aggregate[c0 + i]]
-        _gauss_seidel(indptr, indices, data, c0 + lev, nnz_offset[lev], c0, n, active, x,
-                      b, False)
+        _gauss_seidel(indptr, indices, data, order, inverse, c0 + lev, nnz_offset[lev], c0, n,
+                      active, x, b, False)
 
 
 @jit
@@ -145,8 +155,8 @@ def _matvec(indptr, indices, data, active, x, y):
 
 
 @jit
-def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, data, active, cinv,
-        omega, rhs, u, rtol, rtol0, maxiter, xs, bs):
+def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, inverse, data,
+        active, cinv, omega, rhs, u, rtol, rtol0, maxiter, xs, bs):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
     updated in place; inactive entries of ``u`` are set to zero, their solution.
 
@@ -181,8 +191,8 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, data, active
     while norm_r > target and iterations < maxiter:
         for i in range(n):
             bs[i] = r[i]
-        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, data, active,
-               cinv, omega, xs, bs)
+        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, inverse,
+               data, active, cinv, omega, xs, bs)
         rz_new = 0.0
         for i in range(n):
             z[i] = xs[i]

@@ -13,6 +13,8 @@ def as_pyamg(multigrid):
     Inactive cells have zero rows in the interpolation; the restriction is
     ``omega`` times its transpose, the coarse operators are the Galerkin products, and
     the smoothers are forward then backward Gauss-Seidel, as in the compiled cycle.
+    Every level is permuted to its sweep order (red then black), since pyamg sweeps in
+    the order of the rows: level 0's unknowns are ``x[h.level_order(0)]``.
     """
     h = multigrid.hierarchy
     levels = []
@@ -21,12 +23,15 @@ def as_pyamg(multigrid):
         n = h.sizes[lev]
         data = multigrid.data[h.nnz_offset[lev]:h.nnz_offset[lev + 1]]
         level = MultilevelSolver.Level()
-        level.A = sp.csr_matrix((data.copy(), indices, indptr - indptr[0]), shape=(n, n))
+        order = h.level_order(lev)
+        A = sp.csr_matrix((data.copy(), indices, indptr - indptr[0]), shape=(n, n))
+        level.A = A[order][:, order].tocsr()
         if lev < h.n_levels - 1:
             active = multigrid.active[h.cell_offset[lev]:h.cell_offset[lev + 1]]
             agg = h.level_aggregate(lev)
             P = sp.csr_matrix((active.astype(float), (np.arange(n), agg)),
                               shape=(n, h.sizes[lev + 1]))
+            P = P[order][:, h.level_order(lev + 1)].tocsr()
             level.P = P
             level.R = (multigrid.omega * P.T).tocsr()
         levels.append(level)

@@ -57,7 +57,7 @@ class PhaseFieldConfig:
     pressure_tol: float
     ac_tol: float
     coupling: str = "consistent"
-    pressure_step_tol: float = 0.01
+    pressure_step_tol: float = 0.1
 
 
 @dataclass(frozen=True)

@@ -132,7 +132,7 @@ _TABLES: dict[str, dict | Callable[[dict], dict]] = {
         "buffer": _Field(_POSITIVE, lambda pf: 4.0 * pf["h_fine"]),
         "pressure_tol": _Field(_checked(_number, lambda x: 0 < x < 1, "be in (0, 1)"), 1e-8),
         "pressure_step_tol": _Field(_checked(_number, lambda x: 0 <= x < 1, "be in [0, 1)"),
-                                    0.01),
+                                    0.1),
         "ac_tol": _Field(_POSITIVE, 1e-9),
         "coupling": _Field(_one_of(COUPLINGS), "consistent"),
     },
