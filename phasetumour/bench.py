@@ -1,66 +1,209 @@
-"""``python -m phasetumour bench``: the adaptive quadtree against a uniform grid.
+"""``python -m phasetumour bench``: what a phase-field step costs, in matrix-vector products.
 
-Runs the alpha = 1, beta = 0.1 radial scenario to t = 0.5 twice, on its quadtree and on
-a uniform grid of the quadtree's finest size, and reports cells, steps, seconds per step
-(median over the steps of one run), the split of the time, and the radius error.
-Timings are only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
+Three measurements, in one invocation so that their timings compare:
+
+1. the alpha = 1, beta = 0.1 radial scenario to t = 0.5, on its quadtree and on a
+   uniform grid of the quadtree's finest size: cells, steps, median seconds per step,
+   the split of a step, the radius error against the exact solution;
+2. the cost of a step in work units, on that quadtree run and on the merging settings
+   and the epsilon = 0.01 radial case (a short stretch of each): a work unit is one
+   product of the step's own pressure matrix (all the grid's cells) with a vector, by
+   scipy, timed every few steps in the same run, so the figure depends far less on the
+   machine and its load than a time does;
+3. the radial scenario for a few steps at h_fine = 0.024, 0.012, 0.006, 0.003: cells,
+   milliseconds per step and the fitted exponent p of time ~ cells^p.
+
+A step's time includes its diagnostics (the history row every run writes). Timings are
+only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
 """
 
 import json
+import time
 from pathlib import Path
+
+import numpy as np
 
 from .errors import SimulationError
 from .model import Model, radial_radius
 from .scenario import load_scenario
 from .simulation import prepare
 from .timeloop import run
-from .trackers import ProgressTracker, StepClockTracker
+from .trackers import ProgressTracker
 
-SCENARIO = Path(__file__).resolve().parent.parent / "runs" / "radial-a1-b0.1.toml"
-PARTS = ("pressure_setup", "pressure_solve", "allen_cahn", "regrid")
+RUNS = Path(__file__).resolve().parent.parent / "runs"
+SCENARIO = RUNS / "radial-a1-b0.1.toml"
+PARTS = ("pressure_setup", "pressure_solve", "allen_cahn", "regrid", "diagnostics")
+# (scenario, time the stretch starts, time it ends): the work units of the issue
+WORK_CASES = (("merging", 0.5, 0.6), ("radial-a0.1-b0.1-consistent", 0.0, 0.025))
+SCALING_H = (0.024, 0.012, 0.006, 0.003)
+SCALING_STEPS = 30
 
 
-def measure(scenario, quiet=False):
-    """Run ``scenario`` and return its figures as a dict."""
+class WorkClock:
+    """Tracker: the wall time of every step with its diagnostics and, every ``every``
+    steps, that step's time over the median time of ``repeats`` products of its pressure
+    matrix with a vector (the product's own timing is left out of the steps')."""
+
+    def __init__(self, stepper, every=10, repeats=15):
+        self.stepper, self.every, self.repeats = stepper, every, repeats
+        self.seconds, self.cells, self.units, self.products = [], [], [], []
+        self.diagnostics = 0.0
+
+    def start(self, state, n_steps):
+        self._last = time.perf_counter()
+
+    def step(self, state):
+        before = time.perf_counter()
+        self.stepper.diagnostics(state)
+        now = time.perf_counter()
+        self.diagnostics += now - before
+        self.seconds.append(now - self._last)
+        self.cells.append(state.grid.n_cells)
+        if len(self.seconds) % self.every == 0:
+            product = self.product_seconds()
+            self.products.append(product)
+            self.units.append(self.seconds[-1] / product)
+        self._last = time.perf_counter()
+
+    def product_seconds(self):
+        matrix = self.stepper.pressure.matrix
+        x = np.ones(matrix.shape[0])
+        times = []
+        for _ in range(self.repeats):
+            start = time.perf_counter()
+            matrix @ x
+            times.append(time.perf_counter() - start)
+        return float(np.median(times))
+
+    def finish(self, state, reason):
+        pass
+
+
+def measure(scenario, t_start=0.0, quiet=False):
+    """Run ``scenario`` to its end, timing the steps after ``t_start``; a dict of figures."""
     job = prepare(scenario)
-    clock = StepClockTracker(lambda state: {"cells": state.grid.n_cells})
-    bar = ProgressTracker(scenario.output.t_end, job.stepper.dt, enabled=not quiet)
-    state, reason = run(job.stepper, scenario.output.t_end, [clock, bar], state=job.state)
+    stepper = job.stepper
+    state = job.state
+    if t_start > 0:
+        state, reason = run(stepper, t_start, [], state=state)
+        if reason != "done":
+            raise SimulationError(f"{scenario.name}: ended before t = {t_start:g}: {reason}")
+    start_step = state.step
+    stepper.timings = dict.fromkeys(stepper.timings, 0.0)
+    clock = WorkClock(stepper)
+    bar = ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet)
+    state, reason = run(stepper, scenario.output.t_end, [clock, bar], state=state)
     if reason != "done":
         raise SimulationError(f"{scenario.name}: the benchmark run ended early at "
                               f"t = {state.t:g}: {reason}")
-    model = Model(**scenario.model)
-    exact = radial_radius(state.t, scenario.initial["radius"], model)
-    radius = job.stepper.diagnostics(state)["radius"]
-    return {"cells": int(clock.median("cells")), "steps": state.step,
-            "seconds_per_step": clock.median("seconds"),
-            "split": {k: job.stepper.timings[k] / state.step for k in PARTS},
-            "radius_error": float(abs(radius - exact) / exact),
-            "regrids": job.stepper.regrids, "amg_rebuilds": job.stepper.pressure.rebuilds}
+    steps = state.step - start_step
+    timings = {**stepper.timings, "diagnostics": clock.diagnostics}
+    product = float(np.median(clock.products)) if clock.products else clock.product_seconds()
+    result = {"cells": int(np.median(clock.cells)), "steps": steps,
+              "seconds_per_step": float(np.median(clock.seconds)),
+              "split": {k: timings[k] / steps for k in PARTS},
+              "split_work_units": {k: timings[k] / steps / product for k in PARTS},
+              "product_seconds": product,
+              "work_units_per_step": float(np.median(clock.units)) if clock.units else
+              float(np.median(clock.seconds)) / product,
+              "regrids": stepper.regrids}
+    if scenario.initial["shape"] == "circle":
+        model = Model(**scenario.model)
+        exact = radial_radius(state.t, scenario.initial["radius"], model)
+        radius = stepper.diagnostics(state)["radius"]
+        result["radius_error"] = float(abs(radius - exact) / exact)
+    return result
 
 
-def main(json_output=False, t_end=None, quiet=False, scenario_path=SCENARIO):
-    """Print the comparison table (and a JSON line); returns the exit status."""
+def _table(title, rows, label):
+    print(title)
+    print(f"{label:<28} {'cells':>7} {'steps':>5} {'ms/step':>8} {'units':>6} "
+          + " ".join(f"{k[:13]:>13}" for k in PARTS))
+    for name, r in rows.items():
+        split = " ".join(f"{r['split_work_units'][k]:>13.1f}" for k in PARTS)
+        print(f"{name:<28} {r['cells']:>7d} {r['steps']:>5d} {1e3 * r['seconds_per_step']:>8.2f} "
+              f"{r['work_units_per_step']:>6.1f} {split}")
+
+
+def scaling(quiet=False):
+    """Cost per step against cells on the radial scenario; (rows, fitted exponent)."""
+    rows = {}
+    for h in SCALING_H:
+        base = load_scenario(SCENARIO)
+        scenario = load_scenario(SCENARIO, t_end=SCALING_STEPS * base.phase_field.dt,
+                                 overrides=[f"phase_field.h_fine={h!r}"])
+        rows[f"h_fine = {h:g}"] = measure(scenario, quiet=quiet)
+    cells = np.array([r["cells"] for r in rows.values()], dtype=float)
+    seconds = np.array([r["seconds_per_step"] for r in rows.values()])
+    return rows, float(np.polyfit(np.log(cells), np.log(seconds), 1)[0])
+
+
+def plot(path, rows, exponent, work):
+    """Cost per step against cells (log-log, with the fit) and the split in work units."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cells = np.array([r["cells"] for r in rows.values()], dtype=float)
+    ms = 1e3 * np.array([r["seconds_per_step"] for r in rows.values()])
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
+    left.loglog(cells, ms, "o-", label="measured")
+    fit = np.exp(np.polyval(np.polyfit(np.log(cells), np.log(ms), 1), np.log(cells)))
+    left.loglog(cells, fit, "--", label=f"fit: time ~ cells^{exponent:.2f}")
+    left.set_xlabel("cells")
+    left.set_ylabel("ms per step")
+    left.set_title("radial-a1-b0.1, cost of a step")
+    left.legend()
+    names = list(work)
+    bottom = np.zeros(len(names))
+    for part in PARTS:
+        values = np.array([work[n]["split_work_units"][part] for n in names])
+        right.bar(names, values, bottom=bottom, label=part)
+        bottom += values
+    right.set_ylabel("work units per step (products with the pressure matrix)")
+    right.set_title("split of a step")
+    right.legend(fontsize=8)
+    right.tick_params(axis="x", labelsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(json_output=False, t_end=None, quiet=False, plot_path=None):
+    """Print the tables (and a JSON line, and the plot); returns the exit status."""
     t_end = 0.5 if t_end is None else t_end
-    quadtree = load_scenario(scenario_path, t_end=t_end)
+    quadtree = load_scenario(SCENARIO, t_end=t_end)
     h = quadtree.phase_field.h_fine
-    uniform = load_scenario(scenario_path, t_end=t_end, overrides=[
+    uniform = load_scenario(SCENARIO, t_end=t_end, overrides=[
         f"phase_field.h_interior={h!r}", f"phase_field.h_coarse={h!r}"])
-    results = {"quadtree": measure(quadtree, quiet), "uniform": measure(uniform, quiet)}
-    header = (f"{'grid':<9} {'cells':>7} {'steps':>6} {'s/step':>8} "
-              + " ".join(f"{k:>14}" for k in PARTS) + f" {'radius err':>11}")
-    print(f"{quadtree.name}, t_end = {t_end:g} (per-step split in ms)")
-    print(header)
-    for name, r in results.items():
-        split = " ".join(f"{1e3 * r['split'][k]:>14.2f}" for k in PARTS)
-        print(f"{name:<9} {r['cells']:>7d} {r['steps']:>6d} {r['seconds_per_step']:>8.4f} "
-              f"{split} {r['radius_error']:>11.2e}")
-    q, u = results["quadtree"], results["uniform"]
+    grids = {"quadtree": measure(quadtree, quiet=quiet),
+             "uniform": measure(uniform, quiet=quiet)}
+    _table(f"{quadtree.name}, t_end = {t_end:g}; split in work units per step", grids, "grid")
+    q, u = grids["quadtree"], grids["uniform"]
     print(f"uniform/quadtree: cells {u['cells'] / q['cells']:.1f}x, "
-          f"time per step {u['seconds_per_step'] / q['seconds_per_step']:.1f}x, "
-          f"radius error difference {abs(u['radius_error'] - q['radius_error']):.1e}")
+          f"time per step {u['seconds_per_step'] / q['seconds_per_step']:.1f}x; radius error "
+          f"{q['radius_error']:.2e} (quadtree), {u['radius_error']:.2e} (uniform)")
+    work = {"radial-a1-b0.1 (quadtree)": q}
+    for name, t0, t1 in WORK_CASES:
+        work[name] = measure(load_scenario(RUNS / f"{name}.toml", t_end=t1), t0, quiet)
+    print()
+    _table("work units per step", work, "scenario")
+    rows, exponent = scaling(quiet)
+    print()
+    _table(f"{SCENARIO.stem}, {SCALING_STEPS} steps per h_fine", rows, "h_fine")
+    print(f"time per step ~ cells^{exponent:.2f}")
+    if plot_path is not None:
+        plot(plot_path, rows, exponent, work)
+        print(f"wrote {plot_path}")
     if json_output:
-        print(json.dumps({k: {key: r[key] for key in ("cells", "seconds_per_step",
-                                                      "radius_error")}
-                          for k, r in results.items()}))
+        keys = ("cells", "steps", "seconds_per_step", "work_units_per_step", "split",
+                "split_work_units", "radius_error")
+        print(json.dumps({
+            **{k: {key: r[key] for key in keys if key in r} for k, r in grids.items()},
+            "work_units": {k: {key: r[key] for key in keys if key in r}
+                           for k, r in work.items()},
+            "scaling": {"h_fine": list(SCALING_H),
+                        "cells": [r["cells"] for r in rows.values()],
+                        "seconds_per_step": [r["seconds_per_step"] for r in rows.values()],
+                        "exponent": exponent}}))
     return 0

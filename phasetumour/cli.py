@@ -155,12 +155,19 @@ def cmd_bench(args):
         raise UserError(f"bench: --t-end must be positive, got {args.t_end:g}")
     from .errors import SimulationError
 
+    if args.plot is not None:
+        if args.solver == "parametric":
+            raise UserError("bench: --plot is for the phase-field solver")
+        if not Path(args.plot).resolve().parent.is_dir():
+            raise UserError(f"bench: --plot: no directory {Path(args.plot).parent}")
+    options = {"json_output": args.json, "t_end": args.t_end, "quiet": args.quiet}
     if args.solver == "parametric":
         from parametric.bench import main as bench_main
     else:
         from .bench import main as bench_main
+        options["plot_path"] = args.plot
     try:
-        return bench_main(json_output=args.json, t_end=args.t_end, quiet=args.quiet)
+        return bench_main(**options)
     except SimulationError as exc:
         print(f"phasetumour: bench: {exc}", file=sys.stderr)
         return 1
@@ -211,6 +218,8 @@ def build_parser():
                        help="model time (phase field: default 0.5; parametric: each "
                             "case's, 0.5 and 1)")
     bench.add_argument("--quiet", action="store_true", help="no progress bars")
+    bench.add_argument("--plot", metavar="FILE.png",
+                       help="phase field: also draw the cost against cells and the split")
     bench.set_defaults(func=cmd_bench)
 
     plot = sub.add_parser("plot", help="snapshot panels and histories of a run file")

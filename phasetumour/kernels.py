@@ -139,3 +139,20 @@ def dilate(indptr, indices, mask, out):
                     hit = True
                     break
         out[i] = hit
+
+
+@jit
+def diffuse_measures(phi, area, epsilon, u):
+    r"""One pass of :func:`phasetumour.phasefield.measures` and the least pressure in the
+    bulk: :math:`\int\zeta(\varphi)`, :math:`\int\delta(\varphi)` and
+    :math:`\min\{u_i : \varphi_i \ge 1\}` (NaN if no cell has :math:`\varphi = 1`)."""
+    omega = 0.0
+    gamma = 0.0
+    u_min = np.inf
+    c_delta = 2.0 / (np.pi * epsilon)
+    for i in range(phi.size):
+        omega += 0.5 * (1.0 + phi[i]) * area[i]
+        gamma += c_delta * (1.0 - phi[i] * phi[i]) * area[i]
+        if phi[i] >= 1.0 and u[i] < u_min:
+            u_min = u[i]
+    return omega, gamma, u_min if u_min < np.inf else np.nan

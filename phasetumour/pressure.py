@@ -92,6 +92,12 @@ class PressureSolver:
         self.rebuilds += 1
         self._grid_seconds = time.perf_counter() - start
 
+    @property
+    def unmasked(self):
+        """The last solution before the masking where :math:`\varphi = -1` (``None``
+        before the first solve on this grid): the warm start to carry to a new grid."""
+        return self._warm
+
     def assemble(self, phi, kappa):
         """Fill the matrix and right-hand side in place for the current fields."""
         st, g = self.grid.stencil, self.grid

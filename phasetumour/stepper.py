@@ -20,7 +20,8 @@ from .topology import total_curvature
 from .grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
 from .grid.transfer import Transfer
 from .model import mass_balance_rhs
-from .phasefield import initial_phi, measures
+from .kernels import diffuse_measures
+from .phasefield import initial_phi
 from .pressure import PressureSolver
 
 
@@ -67,6 +68,7 @@ class PhaseFieldStepper:
         self.timings = dict.fromkeys(("pressure_setup", "pressure_solve", "allen_cahn",
                                       "regrid"), 0.0)
         self.regrids = 0
+        self._warm_start = None
         self.last = {"pressure_iterations": 0, "pressure_residual": 0.0, "ac_sweeps": 0,
                      "ac_residual": 0.0}
 
@@ -116,6 +118,12 @@ class PhaseFieldStepper:
         grid = grid_for_phase(self.levels, state.grid, state.phi, self.buffer)
         move = Transfer(state.grid, grid)
         state.phi, state.u, state.kappa = move(state.phi), move(state.u), move(state.kappa)
+        # The first solve on the new grid starts from the pressure before its masking:
+        # the masked one is far from the solution next to the band (residual 11 times
+        # that of a zero start, measured on the merging settings).
+        self._warm_start = None
+        if self.pressure.grid is not None and self.pressure.unmasked is not None:
+            self._warm_start = move(self.pressure.unmasked)
         state.grid = grid
         state.margin = fine_margin(grid, self.levels)
         self.regrids += 1
@@ -124,7 +132,9 @@ class PhaseFieldStepper:
     def _solve_pressure(self, state):
         if self.pressure.grid is not state.grid:
             self.pressure.set_grid(state.grid)
-        state.u, info = self.pressure.solve(state.phi, state.kappa, state.u)
+        start = self._warm_start if self._warm_start is not None else state.u
+        self._warm_start = None
+        state.u, info = self.pressure.solve(state.phi, state.kappa, start)
         self.timings["pressure_setup"] += info.setup_seconds
         self.timings["pressure_solve"] += info.solve_seconds
         self.last["pressure_iterations"] = info.iterations
@@ -142,14 +152,16 @@ class PhaseFieldStepper:
         """History row: t, area, perimeter, radius, the total curvature of the zero
         contour, the right-hand side of the mass balance, the least pressure where
         phi = 1 (``u_min``) and solver counters."""
-        area, perimeter, radius = measures(state.phi, state.grid.area, self.epsilon)
+        area, perimeter, u_min = diffuse_measures(state.phi, state.grid.area, self.epsilon,
+                                                  state.u)
+        radius = float(np.sqrt(max(area, 0.0) / np.pi))
         curvature = total_curvature(state.grid, state.phi)
         rhs = mass_balance_rhs(area, perimeter, self.model, curvature)
-        bulk = state.phi >= 1.0
-        # against AllenCahn.bulk_bound: below it the paper's scheme leaves phi = 1 inside
-        u_min = float(state.u[bulk].min()) if np.any(bulk) else np.nan
-        return {"t": state.t, "area": area, "perimeter": perimeter, "radius": radius,
-                "curvature_integral": curvature, "mass_rhs": rhs, "u_min": u_min,
+        # u_min against AllenCahn.bulk_bound: below it the paper's scheme leaves phi = 1
+        # inside
+        return {"t": state.t, "area": float(area), "perimeter": float(perimeter),
+                "radius": radius, "curvature_integral": curvature, "mass_rhs": rhs,
+                "u_min": float(u_min),
                 "cells": float(state.grid.n_cells),
                 "pressure_iterations": float(self.last["pressure_iterations"]),
                 "pressure_residual": float(self.last["pressure_residual"]),

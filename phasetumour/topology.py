@@ -32,31 +32,62 @@ def _neighbour(indptr, indices, level, i, j, c, di, dj):
 
 
 @jit
+def _block(indptr, indices, level, i, j, phi, c):
+    """Gray's count of the block anchored at leaf ``c`` (its lower-left pixel), or
+    -1 << 40 if the block reaches a coarser leaf."""
+    e = _neighbour(indptr, indices, level, i, j, c, 1, 0)
+    n = _neighbour(indptr, indices, level, i, j, c, 0, 1)
+    ne = _neighbour(indptr, indices, level, i, j, e, 0, 1) if e >= 0 else -1
+    if e < 0 or n < 0 or ne < 0:
+        return -(1 << 40)
+    a, b, d, f = phi[c] > 0.0, phi[e] > 0.0, phi[n] > 0.0, phi[ne] > 0.0
+    count = int(a) + int(b) + int(d) + int(f)
+    if count == 1:
+        return 1
+    if count == 3:
+        return -1
+    if count == 2 and a == f:
+        return 2
+    return 0
+
+
+@jit
 def euler_blocks(indptr, indices, level, i, j, phi, finest):
-    """Gray's sum :math:`n_1 - n_3 + 2n_d` over the mixed 2x2 blocks anchored at the
-    finest leaves; -1 << 40 if a mixed block reaches a coarser leaf."""
+    """Gray's sum :math:`n_1 - n_3 + 2n_d` over the mixed 2x2 blocks of the finest
+    lattice; -1 << 40 if a mixed block reaches a coarser leaf.
+
+    A mixed block has two face neighbours of opposite signs, so one of its pixels has a
+    face neighbour of the other sign: the blocks visited are the four around each such
+    pixel, each once.
+    """
+    n_cells = level.size
+    visited = np.zeros(n_cells, dtype=np.bool_)
     total = 0
-    for c in range(level.size):
+    for c in range(n_cells):
+        sign = phi[c] > 0.0
+        edge = False
+        for k in range(indptr[c], indptr[c + 1]):
+            if (phi[indices[k]] > 0.0) != sign:
+                edge = True
+                break
+        if not edge:
+            continue
         if level[c] != finest:
-            continue
-        e = _neighbour(indptr, indices, level, i, j, c, 1, 0)
-        nn = _neighbour(indptr, indices, level, i, j, c, 0, 1)
-        ne = _neighbour(indptr, indices, level, i, j, e, 0, 1) if e >= 0 else -1
-        a = phi[c] > 0.0
-        if e < 0 or nn < 0 or ne < 0:
-            # a block over a coarser leaf: it must not hold the interface
-            for k in range(indptr[c], indptr[c + 1]):
-                if (phi[indices[k]] > 0.0) != a:
-                    return -(1 << 40)
-            continue
-        b, d, f = phi[e] > 0.0, phi[nn] > 0.0, phi[ne] > 0.0
-        count = int(a) + int(b) + int(d) + int(f)
-        if count == 1:
-            total += 1
-        elif count == 3:
-            total -= 1
-        elif count == 2 and a == f:
-            total += 2
+            return -(1 << 40)
+        w = _neighbour(indptr, indices, level, i, j, c, -1, 0)
+        s = _neighbour(indptr, indices, level, i, j, c, 0, -1)
+        sw = _neighbour(indptr, indices, level, i, j, w, 0, -1) if w >= 0 else -1
+        for anchor in (c, w, s, sw):
+            if anchor < 0:
+                # a coarser leaf (or the edge of the box) next to a change of sign
+                return -(1 << 40)
+            if visited[anchor]:
+                continue
+            visited[anchor] = True
+            count = _block(indptr, indices, level, i, j, phi, anchor)
+            if count == -(1 << 40):
+                return count
+            total += count
     return total
 
 

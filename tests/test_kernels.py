@@ -76,3 +76,16 @@ def test_allen_cahn_solution_satisfies_complementarity(setting, coupling):
     assert r[top].max() <= scale
     assert r[bottom].min() >= -scale
     assert np.abs(new).max() <= 1.0
+
+
+def test_diffuse_measures_match_the_reference(setting):
+    from phasetumour.kernels import diffuse_measures
+    from phasetumour.phasefield import measures
+
+    grid, phi, kappa = setting
+    area, perimeter, u_min = diffuse_measures(phi, grid.area, EPS, kappa)
+    ref_area, ref_perimeter, _ = measures(phi, grid.area, EPS)
+    assert area == pytest.approx(ref_area, rel=1e-13)
+    assert perimeter == pytest.approx(ref_perimeter, rel=1e-13)
+    assert u_min == kappa[phi >= 1.0].min()
+    assert np.isnan(diffuse_measures(np.full(3, -1.0), np.ones(3), EPS, np.zeros(3))[2])
