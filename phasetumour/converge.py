@@ -22,11 +22,14 @@ def settings(scenario, epsilon, h_per_epsilon):
     """The ``--set`` overrides that rerun ``scenario`` at ``epsilon``."""
     pf = scenario.phase_field
     h = epsilon / h_per_epsilon
-    dt = min(pf.dt, 0.5 * epsilon**2 / Model(**scenario.model).b)
+    if pf.dt == "auto":
+        dt = "auto"
+    else:
+        dt = repr(min(pf.dt, 0.5 * epsilon**2 / Model(**scenario.model).b))
     return [f"phase_field.epsilon={epsilon!r}", f"phase_field.h_fine={h!r}",
             f"phase_field.h_interior={max(pf.h_interior, h)!r}",
             f"phase_field.h_coarse={max(pf.h_coarse, h)!r}",
-            f"phase_field.buffer={4 * h!r}", f"phase_field.dt={dt!r}"]
+            f"phase_field.buffer={4 * h!r}", f"phase_field.dt={dt}"]
 
 
 def error_of(scenario, memory):
@@ -66,7 +69,9 @@ def study(path, epsilons, h_per_epsilon=4.0, couplings=("paper", "consistent"),
                     f"epsilon = {eps:g}, {coupling}: run ended early ({reason})")
             error, label = error_of(scenario, memory)
             pf = scenario.phase_field
-            rows.append((eps, job.stepper.levels.h_fine, pf.dt, state.grid.n_cells, error))
+            # with dt = "auto", the median step the run took
+            dt = pf.dt if pf.dt != "auto" else float(np.median(memory.column("dt")[1:]))
+            rows.append((eps, job.stepper.levels.h_fine, dt, state.grid.n_cells, error))
         table[coupling] = rows
     return base, table, label
 

@@ -71,12 +71,16 @@ def quick_overrides(scenario, solver):
         b = scenario.model["beta"] + scenario.model["gamma"]
         # dt <= alpha eps / 5: with alpha = 0.1, eps = 0.05 a step of 2e-3 made the
         # radius of radial-a0.1-b0.1 oscillate from step to step, 1e-3 did not.
-        dt = min(max(pf.dt, 2e-3), scenario.model["alpha"] * eps / 5)
-        if b > 0:
-            dt = min(dt, 0.25 * eps**2 / b)
+        if pf.dt == "auto":
+            dt = "auto"  # the stepper keeps to both bounds itself
+        else:
+            dt = min(max(pf.dt, 2e-3), scenario.model["alpha"] * eps / 5)
+            if b > 0:
+                dt = min(dt, 0.25 * eps**2 / b)
         out += [f"phase_field.epsilon={eps!r}", f"phase_field.h_fine={eps / 3!r}",
                 f"phase_field.h_interior={max(pf.h_interior, 0.125)!r}",
-                f"phase_field.h_coarse={max(pf.h_coarse, 0.5)!r}", f"phase_field.dt={dt!r}"]
+                f"phase_field.h_coarse={max(pf.h_coarse, 0.5)!r}",
+                f"phase_field.dt={dt if dt == 'auto' else repr(dt)}"]
     else:
         p = scenario.parametric
         out += [f"parametric.dt={min(max(p.dt, 5e-3), 10 * p.dt)!r}",
@@ -243,7 +247,8 @@ def estimate(runs, steps=10, log=print):
         start = time.perf_counter()
         state, _ = run(job.stepper, steps * dt, [], state=job.state)
         per_step = (time.perf_counter() - start) / max(state.step, 1)
-        total = int(round(item.scenario.output.t_end / dt))
+        # a stepper that chooses its steps has grown them by now: count at the last one
+        total = int(round(item.scenario.output.t_end / job.stepper.dt))
         rows.append((item, per_step, total, per_step * total))
         log(f"{item.scenario.name:<30} {item.solver:<12} {1e3 * per_step:8.1f} ms/step "
             f"x {total:>7d} steps = {per_step * total / 60:7.1f} min")

@@ -2,6 +2,8 @@
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from .io import RunWriter
 from .model import Model
 from .shapes import make_shape
@@ -44,5 +46,7 @@ def execute(job, path, quiet=False):
     trackers = [HistoryTracker(writer, stepper),
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
                 SnapshotTracker(writer, stepper, scenario.output.snapshot_every)]
-    return run(stepper, scenario.output.t_end, trackers, state=job.state)
+    out = scenario.output
+    stops = out.snapshot_every * np.arange(1, int(out.t_end / out.snapshot_every) + 1)
+    return run(stepper, out.t_end, trackers, state=job.state, stops=stops)
 

@@ -23,6 +23,7 @@ from .model import mass_balance_rhs
 from .kernels import diffuse_measures
 from .phasefield import initial_phi
 from .pressure import PressureSolver
+from .timestep import StepControl
 
 
 @dataclass
@@ -53,13 +54,15 @@ class PhaseFieldStepper:
 
     def __init__(self, model, shape, config):
         self.model, self.shape, self.config = model, shape, config
-        self.epsilon, self.dt = config.epsilon, config.dt
+        self.epsilon = config.epsilon
+        self.control = StepControl.for_config(config, model)
         self.levels = Levels.from_sizes(config.box, config.h_fine, config.h_interior,
                                         config.h_coarse)
         self.buffer = config.buffer
         # Regrid before the band is closer than this to a coarser cell.
         self.guard = 0.5 * self.buffer
-        self.allen_cahn = AllenCahn(config.epsilon, model.b, model.alpha, config.dt,
+        self.allen_cahn = AllenCahn(config.epsilon, model.b, model.alpha,
+                                    self.control.bound if self.control.adaptive else config.dt,
                                     tol=config.ac_tol, coupling=config.coupling)
         self.pressure = PressureSolver(model.Q, model.alpha, model.beta, config.epsilon,
                                        tol=config.pressure_tol,
@@ -70,7 +73,17 @@ class PhaseFieldStepper:
         self.regrids = 0
         self._warm_start = None
         self.last = {"pressure_iterations": 0, "pressure_residual": 0.0, "ac_sweeps": 0,
-                     "ac_residual": 0.0}
+                     "ac_residual": 0.0, "dt": 0.0}
+
+    @property
+    def dt(self):
+        """The size of the next step."""
+        return self.control.dt
+
+    @property
+    def adaptive(self):
+        """Whether the stepper chooses its steps (``dt = "auto"``)."""
+        return self.control.adaptive
 
     def initial_state(self):
         """:math:`\\varphi^0` (``phiid``), :math:`\\tilde\\kappa^0` and the pressure."""
@@ -90,22 +103,29 @@ class PhaseFieldStepper:
         self._solve_pressure(state)
         return state
 
-    def step(self, state):
-        """Advance ``state`` by one step in place.
+    def step(self, state, t_stop=None):
+        """Advance ``state`` by one step in place (ending at ``t_stop`` if that is within
+        the next step of an adaptive stepper).
 
         The new fields are assigned only once all of them are known, so an interrupt
         in the middle of a step leaves the previous, consistent state.
         """
         start = time.perf_counter()
-        phi = self.allen_cahn.step(state.grid, state.phi, state.u)
+        dt = self.control.size(state.t, t_stop)
+        phi = self.allen_cahn.step(state.grid, state.phi, state.u, dt)
         kappa = state.kappa
         if self.model.beta > 0:
-            kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa)
+            kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa, dt)
         self.timings["allen_cahn"] += time.perf_counter() - start
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
         self.last["ac_residual"] = self.allen_cahn.last_residual
-        new = State((state.step + 1) * self.dt, state.step + 1, state.grid, phi, state.u,
-                    kappa, state.margin)
+        self.last["dt"] = dt
+        if self.control.adaptive:
+            t = t_stop if t_stop is not None and dt == t_stop - state.t else state.t + dt
+            self.control.update(float(np.max(np.abs(phi - state.phi))))
+        else:
+            t = (state.step + 1) * dt
+        new = State(t, state.step + 1, state.grid, phi, state.u, kappa, state.margin)
         self._check(new)
         if np.any(new.margin[np.abs(new.phi) < 1.0] < self.guard):
             self.regrid(new)
@@ -166,7 +186,8 @@ class PhaseFieldStepper:
                 "pressure_iterations": float(self.last["pressure_iterations"]),
                 "pressure_residual": float(self.last["pressure_residual"]),
                 "ac_sweeps": float(self.last["ac_sweeps"]),
-                "ac_residual": float(self.last["ac_residual"])}
+                "ac_residual": float(self.last["ac_residual"]),
+                "dt": float(self.last["dt"])}
 
     def snapshot(self, state):
         """Arrays of a snapshot: cell centres and sizes, phi and u."""

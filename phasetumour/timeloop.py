@@ -15,8 +15,13 @@ def step_count(t_end, dt):
     return max(1, round(n) if abs(n - round(n)) < 1e-9 * max(n, 1.0) else math.ceil(n))
 
 
-def run(stepper, t_end, trackers=(), state=None):
+def run(stepper, t_end, trackers=(), state=None, stops=()):
     """Advance ``state`` (by default the stepper's initial state) to ``t_end``.
+
+    A stepper with fixed steps (``stepper.dt``) takes :func:`step_count` of them. One
+    whose ``adaptive`` attribute is true chooses each step; it is asked to end a step
+    exactly at each time of ``stops`` (the snapshot times) and at ``t_end``, and its
+    trackers are started with ``n_steps = None``.
 
     Returns
     -------
@@ -30,13 +35,18 @@ def run(stepper, t_end, trackers=(), state=None):
     """
     if state is None:
         state = stepper.initial_state()
-    n_steps = step_count(t_end, stepper.dt)
+    adaptive = getattr(stepper, "adaptive", False)
+    n_steps = None if adaptive else step_count(t_end, stepper.dt)
+    targets = sorted({float(t) for t in stops if 0.0 < t < t_end} | {float(t_end)})
     reason = "done"
     try:
         for tracker in trackers:
             tracker.start(state, n_steps)
-        while state.step < n_steps:
-            stepper.step(state)
+        while (t_end - state.t > 1e-12 * t_end) if adaptive else state.step < n_steps:
+            if adaptive:
+                stepper.step(state, next(t for t in targets if t > state.t))
+            else:
+                stepper.step(state)
             for tracker in trackers:
                 tracker.step(state)
     except KeyboardInterrupt:

@@ -70,10 +70,15 @@ class SnapshotTracker:
         self.next_index = 1
 
     def step(self, state):
-        # Half a step of slack, so round-off never skips a snapshot time.
-        if state.t >= self.next_index * self.every - 0.5 * self.stepper.dt:
+        # Fixed steps: half a step of slack, so round-off never skips a snapshot time.
+        # A stepper that chooses its steps ends one exactly at each snapshot time.
+        if getattr(self.stepper, "adaptive", False):
+            slack = 1e-12 * max(1.0, self.next_index * self.every)
+        else:
+            slack = 0.5 * self.stepper.dt
+        if state.t >= self.next_index * self.every - slack:
             self._write(state)
-            while self.next_index * self.every - 0.5 * self.stepper.dt <= state.t:
+            while self.next_index * self.every - slack <= state.t:
                 self.next_index += 1
 
     def finish(self, state, reason):
@@ -85,7 +90,8 @@ class SnapshotTracker:
 
 
 class ProgressTracker:
-    """A tqdm bar on stderr: steps done, model time t, steps/s and the ETA."""
+    """A tqdm bar on stderr: steps done, model time t, steps/s and the ETA; for a
+    stepper that chooses its steps (``n_steps = None``) the bar counts model time."""
 
     def __init__(self, t_end, dt, enabled=True, stream=None):
         self.t_end, self.dt, self.enabled = t_end, dt, enabled
@@ -95,15 +101,20 @@ class ProgressTracker:
     def start(self, state, n_steps):
         if not self.enabled:
             return
-        self.bar = tqdm(total=n_steps, file=self.stream, unit="step", dynamic_ncols=True,
+        self.by_time = n_steps is None
+        self._t = state.t
+        self.bar = tqdm(total=self.t_end if self.by_time else n_steps, file=self.stream,
+                        unit="t" if self.by_time else "step", dynamic_ncols=True,
                         bar_format="{l_bar}{bar}| t={postfix[0]:.4g}/{postfix[1]:g} "
-                                   "[{elapsed}<{remaining}, {rate_fmt}]",
-                        postfix=[0.0, self.t_end], mininterval=0.25)
+                                   "[{elapsed}<{remaining}" +
+                                   ("]" if self.by_time else ", {rate_fmt}]"),
+                        postfix=[state.t, self.t_end], mininterval=0.25)
 
     def step(self, state):
         if self.bar is not None:
             self.bar.postfix[0] = state.t
-            self.bar.update(1)
+            self.bar.update(state.t - self._t if self.by_time else 1)
+            self._t = state.t
 
     def finish(self, state, reason):
         if self.bar is not None:

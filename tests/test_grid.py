@@ -118,3 +118,24 @@ def test_manufactured_poisson_converges_across_level_jumps():
     assert all(r[1] == 1 for r in results)
     rate = np.polyfit(np.log(h), np.log(errors), 1)[0]
     assert rate > 0.9, (errors, rate)
+
+
+def test_greedy_colouring_separates_face_neighbours():
+    from phasetumour.grid.colouring import sweep_order
+    from phasetumour.grid.refinement import Levels, grid_for_shape
+
+    levels = Levels.from_sizes(2.0, 0.05, 0.2, 0.5)
+    grid = grid_for_shape(levels, lambda x, y: 1.0 - np.hypot(x, y), 0.2)
+    st = grid.stencil
+    rows = np.repeat(np.arange(grid.n_cells), np.diff(st.indptr))
+    off = rows != st.indices
+    assert np.all(grid.colour[rows[off]] != grid.colour[st.indices[off]])
+    assert grid.colour.max() <= 3
+    order, last = sweep_order(grid.colour)
+    assert np.all(np.diff(grid.colour[order]) >= 0)
+    assert grid.colour[order[last]] == grid.colour.max() > grid.colour[order[last - 1]]
+
+
+def test_greedy_colouring_of_a_uniform_grid_is_the_checkerboard():
+    grid = uniform_grid(1.0, 4)
+    assert np.array_equal(grid.colour, (grid.i + grid.j) % 2)

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .colouring import greedy_colours
 from .faces import Faces, Stencil, build_faces, build_stencil
 from .morton import morton_key
 
@@ -45,6 +46,9 @@ class Quadtree:
         Every face between two leaves, hanging faces included.
     stencil : Stencil
         CSR adjacency (with the diagonal) built from ``faces``.
+    colour : ndarray of int64
+        Greedy colouring of the leaves (:mod:`phasetumour.grid.colouring`): leaves that
+        share a face have different colours.
     """
 
     box: float
@@ -59,6 +63,7 @@ class Quadtree:
     morton: np.ndarray
     faces: Faces
     stencil: Stencil
+    colour: np.ndarray
 
     @property
     def n_cells(self):
@@ -179,9 +184,10 @@ def build_quadtree(box, base_level, max_level, rules):
     h = 2.0 * box / np.left_shift(1, level)
     x, y = -box + (i + 0.5) * h, -box + (j + 0.5) * h
     faces = build_faces(level, i, j, box, base_level, max_level)
+    stencil = build_stencil(faces, level.size)
     return Quadtree(box=float(box), max_level=max_level, level=level, i=i, j=j, x=x, y=y,
-                    h=h, area=h * h, morton=morton, faces=faces,
-                    stencil=build_stencil(faces, level.size))
+                    h=h, area=h * h, morton=morton, faces=faces, stencil=stencil,
+                    colour=greedy_colours(stencil.indptr, stencil.indices))
 
 
 def uniform_grid(box, level):

@@ -56,7 +56,8 @@ class Multigrid:
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
         n = self.hierarchy.sizes[0]
         self._bs[:n] = b
-        kernels.vcycle(*self.pattern, self.hierarchy.order, self.inverse, self.data,
+        kernels.vcycle(*self.pattern, self.hierarchy.order, self.hierarchy.last_colour,
+                       self.inverse, self.data,
                        self.active,
                        self.coarse_inverse,
                        self.omega, self._xs, self._bs)
@@ -64,6 +65,7 @@ class Multigrid:
 
     def cg(self, rhs, u, rtol, rtol0, maxiter):
         """Preconditioned CG in place on ``u``; see :func:`kernels.pcg`."""
-        return kernels.pcg(*self.pattern, self.hierarchy.order, self.inverse, self.data,
+        return kernels.pcg(*self.pattern, self.hierarchy.order, self.hierarchy.last_colour,
+                           self.inverse, self.data,
                            self.active,
                            self.coarse_inverse, self.omega, rhs, u, rtol, rtol0, maxiter, self._xs, self._bs)

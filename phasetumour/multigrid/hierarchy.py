@@ -19,11 +19,11 @@ are the finite-volume operators of the coarser trees, each face carrying the sum
 transmissibility of the fine faces it covers, and the sums of the Robin terms on the
 diagonal: the aggregates are the cells of the coarser quadtree.
 
-Gauss-Seidel visits the cells of each level in red-black order (by the parity of
-:math:`i + j` on the cell's own level, each colour in Morton order): the faces of a
-uniform patch join cells of opposite colours, so consecutive updates rarely wait on
-each other, and red-black Gauss-Seidel smooths at least as well as the lexicographic
-sweep.
+Gauss-Seidel visits the cells of each level colour by colour
+(:mod:`phasetumour.grid.colouring`; red-black on a uniform patch), which smooths at least
+as well as the lexicographic sweep, never stalls on the previous update, and leaves the
+last colour's equations exactly satisfied after the forward sweep from zero, so the
+residual is computed on the other colours only.
 
 Rows that are the identity (cells with :math:`\varphi = -1` whose neighbours all have
 :math:`\varphi = -1`, where :math:`u = 0`) are left out of the coarse levels: a coarse
@@ -34,6 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+
+from ..grid.colouring import greedy_colours, sweep_order
 
 
 @dataclass(frozen=True)
@@ -56,8 +58,10 @@ class TreeHierarchy:
         For each stored entry of every level but the last, the stored entry of the
         next level it is summed into.
     order : ndarray of int64
-        For every level, its cells in the order of a forward Gauss-Seidel sweep (red
-        then black).
+        For every level, its cells in the order of a forward Gauss-Seidel sweep (colour
+        by colour).
+    last_colour : ndarray of int64
+        Per level, the position in its ``order`` where the last colour starts.
     """
 
     sizes: np.ndarray
@@ -68,6 +72,7 @@ class TreeHierarchy:
     aggregate: np.ndarray
     entry_map: np.ndarray
     order: np.ndarray
+    last_colour: np.ndarray
 
     @property
     def n_levels(self):
@@ -117,13 +122,12 @@ def build_hierarchy(grid, max_coarse=64):
     pattern = sp.csr_matrix((np.ones(st.indices.size), st.indices, st.indptr), shape=(n, n))
     level, i, j = grid.level, grid.i, grid.j
     sizes, indptrs, indices, aggregates, maps = [n], [st.indptr], [st.indices], [], []
-    orders = [red_black(i, j)]
+    orders = [sweep_order(grid.colour)]
     while True:
         coarse = _coarsen(level, i, j, max_coarse)
         if coarse is None:
             break
         aggregate, level, i, j = coarse
-        orders.append(red_black(i, j))
         nc = level.size
         P = sp.csr_matrix((np.ones(aggregate.size), (np.arange(aggregate.size), aggregate)),
                           shape=(aggregate.size, nc))
@@ -142,6 +146,8 @@ def build_hierarchy(grid, max_coarse=64):
         indptrs.append(pattern_c.indptr.astype(np.int64))
         indices.append(pattern_c.indices.astype(np.int64))
         pattern = pattern_c
+        orders.append(sweep_order(greedy_colours(pattern_c.indptr.astype(np.int64),
+                                                 pattern_c.indices.astype(np.int64))))
     sizes = np.array(sizes, dtype=np.int64)
     nnz = np.array([ix.size for ix in indices], dtype=np.int64)
     empty = np.zeros(0, dtype=np.int64)
@@ -153,9 +159,5 @@ def build_hierarchy(grid, max_coarse=64):
         indices=np.concatenate(indices).astype(np.int64),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
         entry_map=np.concatenate(maps) if maps else empty,
-        order=np.concatenate(orders).astype(np.int64))
-
-
-def red_black(i, j):
-    """Cells with even :math:`i + j` first, then odd, each in their given order."""
-    return np.argsort((i + j) & 1, kind="stable").astype(np.int64)
+        order=np.concatenate([o for o, _ in orders]).astype(np.int64),
+        last_colour=np.array([last for _, last in orders], dtype=np.int64))

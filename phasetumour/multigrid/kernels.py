@@ -95,14 +95,16 @@ def _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, 
 
 
 @jit
-def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, inverse,
-           data, active, cinv, omega, x, b):
+def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_colour,
+           inverse, data, active, cinv, omega, x, b):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
     ``b[:sizes[0]]`` holds the right-hand side; the result is ``x[:sizes[0]]``. Forward
     Gauss-Seidel before the coarse correction and backward after it keep the cycle
-    symmetric, so it preconditions CG; ``order`` is each level's forward sweep order and
-    ``inverse`` the reciprocal diagonal (:func:`inverse_diagonal`). The restricted residual is scaled by ``omega``
+    symmetric, so it preconditions CG; ``order`` is each level's forward sweep order (by
+    colour; ``last_colour`` says where its last colour starts) and ``inverse`` the
+    reciprocal diagonal (:func:`inverse_diagonal`). The restricted residual is scaled by
+    ``omega``
     (over-correction: piecewise-constant interpolation makes the Galerkin operator too
     stiff for smooth errors, by about two in two dimensions).
     """
@@ -118,7 +120,9 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, in
                       True)
         for I in range(sizes[lev + 1]):
             b[c1 + I] = 0.0
-        for i in range(n):
+        # the last colour's equations hold exactly after the forward sweep
+        for s in range(last_colour[lev]):
+            i = order[c0 + s]
             if not active[c0 + i]:
                 continue
             r = b[c0 + i]
@@ -155,8 +159,8 @@ def _matvec(indptr, indices, data, active, x, y):
 
 
 @jit
-def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, inverse, data,
-        active, cinv, omega, rhs, u, rtol, rtol0, maxiter, xs, bs):
+def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_colour,
+        inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter, xs, bs):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
     updated in place; inactive entries of ``u`` are set to zero, their solution.
 
@@ -191,8 +195,8 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, inver
     while norm_r > target and iterations < maxiter:
         for i in range(n):
             bs[i] = r[i]
-        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, inverse,
-               data, active, cinv, omega, xs, bs)
+        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order,
+               last_colour, inverse, data, active, cinv, omega, xs, bs)
         rz_new = 0.0
         for i in range(n):
             z[i] = xs[i]

@@ -27,8 +27,12 @@ class PhaseFieldConfig:
     ----------
     epsilon : float
         Interface width parameter; the profile is ``sin(d/epsilon)`` over ``|d| < pi*epsilon/2``.
-    dt : float
-        Time step, ``dt < epsilon**2/(beta+gamma)``.
+    dt : float or "auto"
+        Time step, ``dt < epsilon**2/(beta+gamma)``; ``"auto"`` lets the stepper choose
+        each step (:mod:`phasetumour.timestep`).
+    dt_tol : float
+        With ``dt = "auto"``: the largest change of phi in one step (the front then moves
+        at most about ``dt_tol * epsilon`` per step).
     box : float
         Half-width of the computational square ``D = [-box, box]**2``.
     h_fine, h_interior, h_coarse : float
@@ -48,7 +52,7 @@ class PhaseFieldConfig:
     """
 
     epsilon: float
-    dt: float
+    dt: float | str
     box: float
     h_fine: float
     h_interior: float
@@ -58,6 +62,7 @@ class PhaseFieldConfig:
     ac_tol: float
     coupling: str = "consistent"
     pressure_step_tol: float = 0.1
+    dt_tol: float = 0.05
 
 
 @dataclass(frozen=True)

@@ -114,6 +114,15 @@ def _initial_fields(raw: dict) -> dict:
     return {**_SHAPE_KEY, **_SHAPES[shape].fields}
 
 
+def _time_step(key: str, value: Any) -> float | str:
+    """A positive number, or "auto" (the stepper chooses every step)."""
+    if value == "auto":
+        return value
+    if isinstance(value, str):
+        raise _error(key, f'must be a positive number or "auto", got string {value!r}')
+    return _POSITIVE(key, value)
+
+
 _TABLES: dict[str, dict | Callable[[dict], dict]] = {
     "model": {
         "Q": _Field(_POSITIVE),
@@ -124,7 +133,8 @@ _TABLES: dict[str, dict | Callable[[dict], dict]] = {
     "initial": _initial_fields,
     "phase_field": {
         "epsilon": _Field(_POSITIVE),
-        "dt": _Field(_POSITIVE),
+        "dt": _Field(_time_step),
+        "dt_tol": _Field(_checked(_number, lambda x: 0 < x <= 0.5, "be in (0, 0.5]"), 0.05),
         "box": _Field(_POSITIVE),
         "h_fine": _Field(_POSITIVE),
         "h_interior": _Field(_POSITIVE),

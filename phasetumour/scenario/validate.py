@@ -74,6 +74,8 @@ def _check_dt(doc: dict) -> None:
     if pf is None:
         return
     bound = pf["epsilon"] ** 2 / (m["beta"] + m["gamma"])
+    if pf["dt"] == "auto":
+        return  # the stepper keeps every step below the bound
     if not pf["dt"] < bound:
         raise ScenarioError(
             f"phase_field.dt: {pf['dt']!r} >= epsilon^2/(beta+gamma) = {_short(bound, pf['dt'])}; "

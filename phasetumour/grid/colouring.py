@@ -1,0 +1,37 @@
+"""Greedy colouring of a cell graph: no two cells of one colour share a face.
+
+Gauss-Seidel over the cells one colour after the other then updates, within a colour,
+cells that do not depend on each other (no stall on the previous update, and the order
+inside a colour is immaterial), and after a forward sweep from zero the equations of the
+last colour hold exactly. In Morton order the greedy colouring of a uniform patch is the
+red-black checkerboard; level jumps may add a third or fourth colour.
+"""
+
+import numpy as np
+
+from ..jit import jit
+
+
+@jit
+def greedy_colours(indptr, indices):
+    """The smallest colour (0, 1, ...) not taken by an earlier neighbour, cell by cell."""
+    n = indptr.size - 1
+    colour = np.full(n, -1, dtype=np.int64)
+    for i in range(n):
+        used = 0
+        for k in range(indptr[i], indptr[i + 1]):
+            c = colour[indices[k]]
+            if c >= 0:
+                used |= 1 << c
+        c = 0
+        while used & (1 << c):
+            c += 1
+        colour[i] = c
+    return colour
+
+
+def sweep_order(colour):
+    """Cells sorted by colour (stable), and where the last colour starts."""
+    order = np.argsort(colour, kind="stable").astype(np.int64)
+    last = int(np.searchsorted(colour[order], colour.max())) if colour.size else 0
+    return order, last
