@@ -10,8 +10,9 @@ Three measurements, in one invocation so that their timings compare:
    product of the step's own pressure matrix (all the grid's cells) with a vector, by
    scipy, timed every few steps in the same run, so the figure depends far less on the
    machine and its load than a time does;
-3. the radial scenario for a few steps at h_fine = 0.024, 0.012, 0.006, 0.003: cells,
-   milliseconds per step and the fitted exponent p of time ~ cells^p.
+3. the radial scenario for a few steps at h_fine = 0.024, 0.012, 0.006, 0.003 (epsilon
+   and the buffer of fine cells kept): cells, milliseconds per step and the fitted
+   exponent p of time ~ cells^p.
 
 A step's time includes its diagnostics (the history row every run writes). Timings are
 only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
@@ -130,8 +131,11 @@ def scaling(quiet=False):
     rows = {}
     for h in SCALING_H:
         base = load_scenario(SCENARIO)
+        # The buffer stays the base file's, so the grid is rebuilt as often at every h:
+        # with the default 4 h_fine the regrids would come 1/h times as often.
         scenario = load_scenario(SCENARIO, t_end=SCALING_STEPS * base.phase_field.dt,
-                                 overrides=[f"phase_field.h_fine={h!r}"])
+                                 overrides=[f"phase_field.h_fine={h!r}",
+                                            f"phase_field.buffer={base.phase_field.buffer!r}"])
         rows[f"h_fine = {h:g}"] = measure(scenario, quiet=quiet)
     cells = np.array([r["cells"] for r in rows.values()], dtype=float)
     seconds = np.array([r["seconds_per_step"] for r in rows.values()])
@@ -161,7 +165,7 @@ def plot(path, rows, exponent, work):
         right.bar(names, values, bottom=bottom, label=part)
         bottom += values
     right.set_ylabel("work units per step (products with the pressure matrix)")
-    right.set_title("split of a step")
+    right.set_title("mean split of a step")
     right.legend(fontsize=8)
     right.tick_params(axis="x", labelsize=8)
     fig.tight_layout()

@@ -14,10 +14,13 @@ from .reference import as_pyamg
 
 __all__ = ["Multigrid", "TreeHierarchy", "as_pyamg", "build_hierarchy"]
 
-# Over-correction of the coarse-grid step (kernels.vcycle). Measured on the merging
-# settings at t = 0.6 (22.6k cells, PCG from zero to 1e-6): 18 iterations at 1.0,
-# 16 at 1.5, 18 at 1.8, 20 at 1.9.
-OMEGA = 1.5
+# Over-correction of the coarse-grid step (kernels.vcycle). Mean CG iterations a step,
+# measured with pressure_step_tol = 0.1 over a stretch of each run, omega = 1.0 / 1.2 /
+# 1.5: radial-a0.1-b0.1-consistent (82k cells, 9 levels) 4.56 / 4.42 / 5.82; merging at
+# t = 0.5 (22.6k cells, 8 levels) - / 3.71 / 3.49; radial-a1-b0.1 - / 3.15 / 3.10. From
+# zero to 1e-8 on the first: 27 / 26 (at 1.3) / 33 and 55 at 1.9. The deeper the
+# hierarchy, the less over-correction pays.
+OMEGA = 1.2
 
 
 class Multigrid:

@@ -42,12 +42,14 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
         for i in range(sizes[lev]):
             if active[c0 + i]:
                 active[c1 + aggregate[c0 + i]] = 1
+        f0 = nnz_offset[lev]
         for i in range(sizes[lev]):
             if not active[c0 + i]:
                 continue
+            # an inactive column of an active row holds zero (the matrix is symmetric
+            # and inactive rows are the identity), so no test per entry
             for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-                if active[c0 + indices[nnz_offset[lev] + k]]:
-                    data[e0 + entry_map[nnz_offset[lev] + k]] += data[nnz_offset[lev] + k]
+                data[e0 + entry_map[f0 + k]] += data[f0 + k]
         for I in range(nc):
             if not active[c1 + I]:
                 for k in range(indptr[q0 + I], indptr[q0 + I + 1]):
