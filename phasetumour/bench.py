@@ -6,10 +6,10 @@ Three measurements, in one invocation so that their timings compare:
    uniform grid of the quadtree's finest size: cells, steps, median seconds per step,
    the split of a step, the radius error against the exact solution;
 2. the cost of a step in work units, on that quadtree run and on the merging settings
-   and the epsilon = 0.01 radial case (a short stretch of each): a work unit is one
-   product of the step's own pressure matrix (all the grid's cells) with a vector, by
-   scipy, timed every few steps in the same run, so the figure depends far less on the
-   machine and its load than a time does;
+   (at dt = 0.002) and the epsilon = 0.01 radial case (a short stretch of each): a work
+   unit is one product of the step's own pressure matrix (all the grid's cells) with a
+   vector, by scipy, timed every few steps in the same run, so the figure depends far
+   less on the machine and its load than a time does;
 3. the radial scenario for a few steps at h_fine = 0.024, 0.012, 0.006, 0.003 (epsilon
    and the buffer of fine cells kept): cells, milliseconds per step and the fitted
    exponent p of time ~ cells^p.
@@ -34,8 +34,11 @@ from .trackers import ProgressTracker
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 SCENARIO = RUNS / "radial-a1-b0.1.toml"
 PARTS = ("pressure_setup", "pressure_solve", "allen_cahn", "regrid", "diagnostics")
-# (scenario, time the stretch starts, time it ends): the work units of the issue
-WORK_CASES = (("merging", 0.5, 0.6), ("radial-a0.1-b0.1-consistent", 0.0, 0.025))
+# (scenario, time the stretch starts, time it ends, overrides): the work units on the
+# merging settings at the fixed step of earlier versions, and on the epsilon = 0.01
+# radial case
+WORK_CASES = (("merging", 0.5, 0.6, ["phase_field.dt=0.002"]),
+              ("radial-a0.1-b0.1-consistent", 0.0, 0.025, []))
 SCALING_H = (0.024, 0.012, 0.006, 0.003)
 SCALING_STEPS = 30
 
@@ -188,8 +191,9 @@ def main(json_output=False, t_end=None, quiet=False, plot_path=None):
           f"time per step {u['seconds_per_step'] / q['seconds_per_step']:.1f}x; radius error "
           f"{q['radius_error']:.2e} (quadtree), {u['radius_error']:.2e} (uniform)")
     work = {"radial-a1-b0.1 (quadtree)": q}
-    for name, t0, t1 in WORK_CASES:
-        work[name] = measure(load_scenario(RUNS / f"{name}.toml", t_end=t1), t0, quiet)
+    for name, t0, t1, overrides in WORK_CASES:
+        scenario = load_scenario(RUNS / f"{name}.toml", t_end=t1, overrides=overrides)
+        work[name] = measure(scenario, t0, quiet)
     print()
     _table("work units per step", work, "scenario")
     rows, exponent = scaling(quiet)
