@@ -166,7 +166,9 @@ class AllenCahn:
             if sweeps >= self.maxiter:
                 raise SimulationError(f"projected SOR stopped at complementarity residual "
                                       f"{largest:.3g} after {sweeps} sweeps")
-            swept |= _with_neighbours(st, residual >= self.tol)
+            outside = (residual >= self.tol) & ~swept
+            if outside.any():  # else the swept cells only need more sweeps
+                swept |= _with_neighbours(st, outside)
         else:
             raise SimulationError(f"projected SOR: complementarity residual {largest:.3g} "
                                   f"after {self.max_rounds} extensions of the swept cells")

@@ -101,6 +101,9 @@ def measure(scenario, t_start=0.0, quiet=False):
         raise SimulationError(f"{scenario.name}: the benchmark run ended early at "
                               f"t = {state.t:g}: {reason}")
     steps = state.step - start_step
+    if steps == 0:
+        raise SimulationError(f"{scenario.name}: no step between t = {t_start:g} and "
+                              f"t = {scenario.output.t_end:g}")
     timings = {**stepper.timings, "diagnostics": clock.diagnostics}
     product = float(np.median(clock.products)) if clock.products else clock.product_seconds()
     result = {"cells": int(np.median(clock.cells)), "steps": steps,

@@ -78,7 +78,7 @@ def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omeg
     in the complementarity sense, sweeping only the cells ``rows`` in their order (the
     others held fixed), ``phi`` (the initial guess) updated in place. ``source`` is the
     right-hand side, ``inverse`` the reciprocal of the matrix diagonal
-    (:func:`allen_cahn_diagonal`) and
+    (:func:`allen_cahn_inverse_diagonal`) and
     ``diffusion`` :math:`= b\varepsilon`; the stencil weights vanish on the diagonal, so a
     row is one branch-free sum. The matrix is an SPD M-matrix iff
     :math:`\Delta t < \varepsilon^2/b`, and PSOR then converges for :math:`0 < \omega < 2`.

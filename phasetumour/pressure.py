@@ -124,17 +124,23 @@ class PressureSolver:
         self.assemble(phi, kappa)
         self.multigrid.refresh()
         setup += time.perf_counter() - start
-        if fresh:
-            u = np.zeros(self.grid.n_cells) if u0 is None else np.array(u0, dtype=float)
+        n = self.grid.n_cells
+        if not fresh:
+            u = self._warm.copy()
+        elif u0 is None:
+            u = np.zeros(n)
         else:
-            u = self._warm
+            u = np.array(u0, dtype=np.float64)
+            if u.shape != (n,):
+                raise ValueError(f"warm start of shape {u.shape} on a grid of {n} cells")
         step_tol = 0.0 if fresh else self.step_tol
         iterations, residual, initial = self.multigrid.cg(self.rhs, u, self.tol, step_tol,
                                                           self.maxiter)
-        if not residual <= max(self.tol, step_tol * initial):
+        target = max(self.tol, step_tol * initial)
+        if not residual <= target:
             raise SimulationError(
-                f"pressure CG did not reach rtol={self.tol} in {iterations} iterations "
-                f"(residual {residual:.3g})")
+                f"pressure CG did not reach its relative residual {target:.3g} in "
+                f"{iterations} iterations (residual {residual:.3g})")
         self._warm = u
         solve = time.perf_counter() - start - setup
         masked = u.copy()

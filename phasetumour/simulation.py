@@ -47,6 +47,9 @@ def execute(job, path, quiet=False):
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
                 SnapshotTracker(writer, stepper, scenario.output.snapshot_every)]
     out = scenario.output
-    stops = out.snapshot_every * np.arange(1, int(out.t_end / out.snapshot_every) + 1)
+    stops = ()
+    if getattr(stepper, "adaptive", False):
+        # an adaptive stepper ends a step at each snapshot time
+        stops = out.snapshot_every * np.arange(1, int(out.t_end / out.snapshot_every) + 1)
     return run(stepper, out.t_end, trackers, state=job.state, stops=stops)
 

@@ -122,7 +122,7 @@ class PhaseFieldStepper:
         self.last["dt"] = dt
         if self.control.adaptive:
             t = t_stop if t_stop is not None and dt == t_stop - state.t else state.t + dt
-            self.control.update(float(np.max(np.abs(phi - state.phi))))
+            self.control.update(float(np.max(np.abs(phi - state.phi))), dt)
         else:
             t = (state.step + 1) * dt
         new = State(t, state.step + 1, state.grid, phi, state.u, kappa, state.margin)
@@ -142,7 +142,7 @@ class PhaseFieldStepper:
         # the masked one is far from the solution next to the band (residual 11 times
         # that of a zero start, measured on the merging settings).
         self._warm_start = None
-        if self.pressure.grid is not None and self.pressure.unmasked is not None:
+        if self.pressure.grid is state.grid and self.pressure.unmasked is not None:
             self._warm_start = move(self.pressure.unmasked)
         state.grid = grid
         state.margin = fine_margin(grid, self.levels)

@@ -5,6 +5,7 @@ implement ``start(state)``, ``step(state)`` and ``finish(state, reason)``; ``fin
 whatever ended the loop: the end time, Ctrl-C or a solver error.
 """
 
+import bisect
 import math
 
 
@@ -44,7 +45,7 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
             tracker.start(state, n_steps)
         while (t_end - state.t > 1e-12 * t_end) if adaptive else state.step < n_steps:
             if adaptive:
-                stepper.step(state, next(t for t in targets if t > state.t))
+                stepper.step(state, targets[bisect.bisect_right(targets, state.t)])
             else:
                 stepper.step(state)
             for tracker in trackers:

@@ -16,8 +16,8 @@ An automatic step is bounded by
 
 and by accuracy: the largest change of :math:`\varphi` in a step stays near
 ``dt_tol``, so the front moves about ``dt_tol`` times :math:`\varepsilon` per step at
-most. After each step the next one is scaled by :math:`0.9\,\mathrm{dt\_tol}/\max|\Delta\varphi|`,
-by no less than 1/2 and no more than 3/2. A step is never rejected: any step below the
+most. After each step the next one is the step just taken times
+:math:`0.9\,\mathrm{dt\_tol}/\max|\Delta\varphi|`, within 1/2 and 3/2 of the planned one. A step is never rejected: any step below the
 bounds is stable; the tolerance is what it costs in accuracy.
 """
 
@@ -55,15 +55,21 @@ class StepControl:
         return cls(0.1 * bound, adaptive=True, bound=bound, tol=config.dt_tol)
 
     def size(self, t, t_stop=None):
-        """The next step from ``t``, ending exactly at ``t_stop`` if that is within a
-        step and a fifth."""
-        if t_stop is not None and t_stop - t < 1.2 * self.dt:
-            return t_stop - t
+        """The next step from ``t``: up to ``t_stop`` if that is within a step and a fifth
+        (and the bound), half the way there if within two steps, else ``dt``."""
+        if t_stop is None:
+            return self.dt
+        remaining = t_stop - t
+        if remaining <= min(1.2 * self.dt, self.bound):
+            return remaining
+        if remaining < 2.0 * self.dt:
+            return 0.5 * remaining
         return self.dt
 
-    def update(self, change):
-        """Adapt the next step to the largest change of phi in the last one."""
+    def update(self, change, taken):
+        """Adapt the next step to the largest change of phi in the last one, of size
+        ``taken`` (shorter or longer than planned when it ended at an output time)."""
         if not self.adaptive:
             return
-        factor = GROWTH if change <= 0.0 else SAFETY * self.tol / change
-        self.dt = min(self.bound, self.dt * min(GROWTH, max(SHRINK, factor)))
+        ideal = GROWTH * self.dt if change <= 0.0 else SAFETY * self.tol / change * taken
+        self.dt = min(self.bound, min(GROWTH * self.dt, max(SHRINK * self.dt, ideal)))

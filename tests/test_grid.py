@@ -132,8 +132,12 @@ def test_greedy_colouring_separates_face_neighbours():
     assert np.all(grid.colour[rows[off]] != grid.colour[st.indices[off]])
     assert grid.colour.max() <= 3
     order, last = sweep_order(grid.colour)
-    assert np.all(np.diff(grid.colour[order]) >= 0)
-    assert grid.colour[order[last]] == grid.colour.max() > grid.colour[order[last - 1]]
+    assert np.array_equal(np.sort(order), np.arange(grid.n_cells))
+    swept = grid.colour[order]
+    assert np.count_nonzero(np.diff(swept)) == np.unique(swept).size - 1  # classes contiguous
+    # the last class is the largest
+    assert np.all(swept[last:] == swept[-1]) and swept[last - 1] != swept[-1]
+    assert grid.n_cells - last == np.bincount(grid.colour).max()
 
 
 def test_greedy_colouring_of_a_uniform_grid_is_the_checkerboard():

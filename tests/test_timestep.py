@@ -21,21 +21,29 @@ RUNS = Path(__file__).resolve().parent.parent / "runs"
 
 def test_control_scales_the_step_to_the_change_of_phi_within_its_bounds():
     control = StepControl(1e-3, adaptive=True, bound=4e-3, tol=0.05)
-    control.update(0.05 * 0.9 / 1.2)  # room for 1.2 times the step
+    control.update(0.05 * 0.9 / 1.2, 1e-3)  # room for 1.2 times the step
     assert control.dt == pytest.approx(1.2e-3)
-    control.update(1e-6)  # growth is capped at 3/2 per step
+    control.update(1e-6, 1.2e-3)  # growth is capped at 3/2 per step
     assert control.dt == pytest.approx(1.8e-3)
     for _ in range(10):
-        control.update(1e-6)
+        control.update(1e-6, control.dt)
     assert control.dt == 4e-3  # never above the bound
-    control.update(1.0)  # a change far above the tolerance halves the step
+    control.update(1.0, 4e-3)  # a change far above the tolerance halves the step
     assert control.dt == 2e-3
-    # a stop within 1.2 steps is reached exactly, a farther one is not yet
+    # a short step that ended at an output time is scaled by its own size: the same
+    # change over a fifth of the step says the full step would change phi five times more
+    control.update(0.9 * 0.05 / 5, 0.4e-3)
+    assert control.dt == pytest.approx(2e-3)
+    # a stop within 1.2 steps is reached exactly, within two steps in two halves
     assert control.size(0.3, 0.3023) == pytest.approx(0.0023)
+    assert control.size(0.3, 0.3030) == pytest.approx(0.0015)
     assert control.size(0.3, 0.31) == 2e-3
+    # never stretched beyond the bound
+    at_bound = StepControl(4e-3, adaptive=True, bound=4e-3)
+    assert at_bound.size(0.0, 4.4e-3) == pytest.approx(2.2e-3)
     fixed = StepControl(1e-3)
-    fixed.update(1.0)
-    assert fixed.dt == 1e-3 and fixed.size(0.0, 1e-4) == 1e-4
+    fixed.update(1.0, 1e-3)
+    assert fixed.dt == 1e-3
 
 
 def test_bound_is_the_monotonicity_bound_and_for_the_paper_coupling_the_explicit_one():

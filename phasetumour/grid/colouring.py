@@ -31,7 +31,14 @@ def greedy_colours(indptr, indices):
 
 
 def sweep_order(colour):
-    """Cells sorted by colour (stable), and where the last colour starts."""
-    order = np.argsort(colour, kind="stable").astype(np.int64)
-    last = int(np.searchsorted(colour[order], colour.max())) if colour.size else 0
-    return order, last
+    """Cells colour by colour, the largest class last (its residual is the one a
+    forward sweep from zero leaves exactly zero), each class in its given order; and
+    where the last class starts."""
+    if colour.size == 0:
+        return np.zeros(0, dtype=np.int64), 0
+    counts = np.bincount(colour)
+    rank = np.empty(counts.size, dtype=np.int64)
+    rank[np.argsort(counts, kind="stable")] = np.arange(counts.size)
+    key = rank[colour]
+    order = np.argsort(key, kind="stable").astype(np.int64)
+    return order, int(colour.size - counts.max())

@@ -8,6 +8,7 @@ against.
 
 import numpy as np
 
+from ..errors import SimulationError
 from . import kernels
 from .hierarchy import TreeHierarchy, build_hierarchy
 from .reference import as_pyamg
@@ -52,8 +53,14 @@ class Multigrid:
         kernels.galerkin(*self.pattern, h.entry_map, self.data, self.active)
         kernels.inverse_diagonal(h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices,
                                  self.data, self.inverse)
-        self.coarse_inverse = kernels.coarse_inverse(h.sizes, h.cell_offset, h.nnz_offset,
-                                                     h.indptr, h.indices, self.data)
+        try:
+            self.coarse_inverse = kernels.coarse_inverse(h.sizes, h.cell_offset,
+                                                         h.nnz_offset, h.indptr, h.indices,
+                                                         self.data)
+        except np.linalg.LinAlgError:
+            # part of the tissue without any diffuse interface: a pure Neumann problem
+            raise SimulationError("the pressure problem is singular: part of the tissue "
+                                  "has no diffuse interface (|phi| < 1)") from None
 
     def vcycle(self, b):
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""

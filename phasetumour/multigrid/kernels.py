@@ -5,7 +5,7 @@ They run on the flattened arrays of a :class:`~phasetumour.multigrid.hierarchy.T
 ``entry_map``, ``order``), the stored values of every level in one array ``data`` (level 0 first,
 the fine matrix) and one ``active`` flag per cell of every level. Inactive rows are the
 identity with zero right-hand side and are skipped. The reference of the V-cycle is
-pyamg's own cycle on the same levels (:func:`phasetumour.multigrid.solver.as_pyamg`).
+pyamg's own cycle on the same levels (:func:`phasetumour.multigrid.reference.as_pyamg`).
 """
 
 import numpy as np
