@@ -40,7 +40,8 @@ class State:
 
 
 class PhaseFieldStepper:
-    """Advance the phase-field model by fixed steps ``dt``.
+    """Advance the phase-field model by fixed steps ``dt``, or by steps it chooses
+    (``dt = "auto"``, :mod:`phasetumour.timestep`).
 
     Parameters
     ----------

@@ -30,7 +30,8 @@ def test_every_paper_scenario_has_a_figure_and_quick_settings_within_bounds(tmp_
         assert sc.output.t_end == min(full.output.t_end, 1.0)
         if item.solver == "phase-field":
             b = sc.model["beta"] + sc.model["gamma"]
-            assert sc.phase_field.dt <= 0.25 * sc.phase_field.epsilon**2 / b * (1 + 1e-12)
+            assert sc.phase_field.dt == "auto" or \
+                sc.phase_field.dt <= 0.25 * sc.phase_field.epsilon**2 / b * (1 + 1e-12)
             assert sc.phase_field.epsilon >= full.phase_field.epsilon
         else:
             p, q = sc.parametric, full.parametric
@@ -114,6 +115,8 @@ def test_quick_snapshots_of_both_solvers_share_their_times(tmp_path):
     for item in plan(collect(RUNS), tmp_path, quick=True):
         sc = item.scenario
         dt = sc.phase_field.dt if item.solver == "phase-field" else sc.parametric.dt
+        if dt == "auto":
+            continue  # an adaptive stepper ends a step at every snapshot time
         steps = sc.output.snapshot_every / dt
         assert abs(steps - round(steps)) < 1e-9
 

@@ -81,7 +81,8 @@ def test_run_file_loads(path):
     assert set(s.model) == {"Q", "alpha", "beta", "gamma"}
     if s.phase_field is not None:
         bound = s.phase_field.epsilon**2 / (s.model["beta"] + s.model["gamma"])
-        assert s.phase_field.dt < bound
+        # "auto": the stepper keeps below half the bound (tests/test_timestep.py)
+        assert s.phase_field.dt == "auto" or s.phase_field.dt < bound
     # the stored text reloads to the same scenario
     again = loads_scenario(s.text, path=s.path)
     assert again == s
