@@ -156,7 +156,8 @@ def build_hierarchy(grid, max_coarse=64):
         cell_offset=np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
         nnz_offset=np.concatenate([[0], np.cumsum(nnz)]).astype(np.int64),
         indptr=np.concatenate(indptrs).astype(np.int64),
-        indices=np.concatenate(indices).astype(np.int64),
+        # 32-bit column indices: the cycle streams them, and they are half its traffic
+        indices=np.concatenate(indices).astype(np.int32),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
         entry_map=np.concatenate(maps) if maps else empty,
         order=np.concatenate([o for o, _ in orders]).astype(np.int64),
