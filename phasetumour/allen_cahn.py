@@ -87,7 +87,7 @@ class AllenCahn:
             raise ValueError(f"omega must lie in (0, 2), got {omega}")
         self.epsilon, self.b, self.alpha, self.dt = float(epsilon), float(b), float(alpha), float(dt)
         self.omega, self.tol, self.maxiter = omega, float(tol), int(maxiter)
-        self.last_sweeps, self.last_residual, self.last_rows = 0, 0.0, 0
+        self.last_sweeps, self.last_residual = 0, 0.0
         self.max_rounds = 50
         self._previous = None
         self._diagonal_of, self._diagonal_dt = None, None
@@ -173,7 +173,6 @@ class AllenCahn:
             raise SimulationError(f"projected SOR: complementarity residual {largest:.3g} "
                                   f"after {self.max_rounds} extensions of the swept cells")
         self.last_sweeps, self.last_residual = sweeps, float(largest)
-        self.last_rows = int(swept.sum())
         self._previous = (grid, phi_old, dt)
         return phi
 

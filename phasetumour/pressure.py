@@ -9,7 +9,7 @@ then :math:`u^n := 0` where :math:`\varphi^n = -1`. The SPD M-matrix is solved b
 preconditioned with one V-cycle of the quadtree's own multigrid
 (:mod:`phasetumour.multigrid`): the interpolation is parent-to-children, fixed while the
 grid is, and the coarse operators are Galerkin sums refreshed every step at the cost of
-about one matrix-vector product, so nothing is set up per step and no hierarchy ages.
+about ten matrix-vector products, so nothing is set up per step and no hierarchy ages.
 The whole CG runs in one compiled call.
 
 Stopping rule. Each solve is warm-started from the previous step's pressure (before

@@ -62,20 +62,20 @@ class Multigrid:
             raise SimulationError("the pressure problem is singular: part of the tissue "
                                   "has no diffuse interface (|phi| < 1)") from None
 
+    @property
+    def _cycle(self):
+        """The arrays every cycle takes, in the kernels' order."""
+        h = self.hierarchy
+        return (*self.pattern, h.order, h.last_colour, self.inverse, self.data, self.active,
+                self.coarse_inverse, self.omega)
+
     def vcycle(self, b):
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
         n = self.hierarchy.sizes[0]
         self._bs[:n] = b
-        kernels.vcycle(*self.pattern, self.hierarchy.order, self.hierarchy.last_colour,
-                       self.inverse, self.data,
-                       self.active,
-                       self.coarse_inverse,
-                       self.omega, self._xs, self._bs)
+        kernels.vcycle(*self._cycle, self._xs, self._bs)
         return self._xs[:n].copy()
 
     def cg(self, rhs, u, rtol, rtol0, maxiter):
         """Preconditioned CG in place on ``u``; see :func:`kernels.pcg`."""
-        return kernels.pcg(*self.pattern, self.hierarchy.order, self.hierarchy.last_colour,
-                           self.inverse, self.data,
-                           self.active,
-                           self.coarse_inverse, self.omega, rhs, u, rtol, rtol0, maxiter, self._xs, self._bs)
+        return kernels.pcg(*self._cycle, rhs, u, rtol, rtol0, maxiter, self._xs, self._bs)

@@ -13,8 +13,9 @@ operators are the Galerkin products
     (A_{\ell+1})_{IJ} = \sum_{i \in I,\, j \in J} (A_\ell)_{ij},
 
 a sum of fine entries into coarse ones along a map fixed with the grid, so refreshing
-all of them costs about one product of :math:`A_0` with a vector
-(:func:`phasetumour.multigrid.kernels.galerkin`). For the two-point flux operator these
+all of them is one pass over the stored entries of every level
+(:func:`phasetumour.multigrid.kernels.galerkin`; with the reciprocal diagonals and the
+coarsest inverse about ten products of :math:`A_0` with a vector, measured by ``bench``). For the two-point flux operator these
 are the finite-volume operators of the coarser trees, each face carrying the summed
 transmissibility of the fine faces it covers, and the sums of the Robin terms on the
 diagonal: the aggregates are the cells of the coarser quadtree.
