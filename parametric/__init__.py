@@ -1,1 +1,24 @@
-"""Polygon front-tracking solver with a cut-cell bulk solve (see its own issue)."""
+"""Polygon front-tracking solver with a cut-cell bulk solve.
+
+:mod:`.curve` (polygon geometry), :mod:`.front` (the Dziuk step), :mod:`.spacing`
+(vertex control), :mod:`.cutcell` (the cut-cell geometry by edge integrals, with the
+shapely clipping of :mod:`.cutcell_shapely` as its reference), :mod:`.bulk` (the
+cut-cell Robin solve) and :mod:`.simulation` (one time step). Importing the package
+registers the solver as ``"parametric"``.
+"""
+
+from phasetumour.core.solvers import Solver, register
+
+from . import settings
+
+register(Solver(
+    name="parametric",
+    table="parametric",
+    settings=settings.FIELDS,
+    config=settings.ParametricConfig,
+    stepper="parametric.simulation:ParametricStepper",
+    bench="parametric.bench:main",
+    quick="parametric.settings:quick_overrides",
+    drawn=("u",),
+    colour="tab:red",
+))

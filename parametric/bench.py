@@ -24,17 +24,18 @@ from pathlib import Path
 
 import numpy as np
 
-from phasetumour.errors import SimulationError
+from phasetumour.core.errors import SimulationError
+from phasetumour.core.paths import SHIPPED_RUNS
+from phasetumour.core.timeloop import run
+from phasetumour.core.trackers import ProgressTracker, StepClockTracker
 from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
-from phasetumour.timeloop import run
-from phasetumour.trackers import ProgressTracker, StepClockTracker
 
 from .cutcell import cut_cells
 from .cutcell_shapely import cut_cells_shapely
 from .simulation import TIMED
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+RUNS = SHIPPED_RUNS
 CASES = (("radial-a1-b0.1", None), ("ellipse-a0.1-b1", 1.0))
 SCALING_H = (0.1, 0.05, 0.025, 0.0125)
 SCALING_STEPS = 40

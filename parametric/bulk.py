@@ -26,7 +26,7 @@ integrated with its value at the centroid :math:`\bar x_C` of :math:`\Omega \cap
 for linear :math:`f`). Negated, the balances are :math:`A u = b` with :math:`A` a symmetric
 M-matrix, positive definite through the Robin diagonal; it is solved by CG preconditioned
 with a Ruge-Stuben hierarchy (pyamg) on the symmetric Jacobi scaling
-:math:`D^{-1/2} A D^{-1/2}`, as in :mod:`phasetumour.pressure`.
+:math:`D^{-1/2} A D^{-1/2}`, as in :mod:`phasetumour.diffuse.pressure`.
 
 Tiny cut cells are kept as unknowns: the Jacobi scaling makes their rows as well
 conditioned as any other (CG needs 9-18 iterations from 500 to 130k cells, fractions

@@ -13,7 +13,7 @@ and curvature data. A step is
 4. :math:`u^{n+1}` from the cut-cell solve of :math:`\Delta u = 1` with
    :math:`\partial_\nu u + u/\alpha = Q - \beta\kappa` on the polygon.
 
-The stepper has the interface of :class:`phasetumour.stepper.PhaseFieldStepper`
+The stepper has the interface of :class:`phasetumour.diffuse.stepper.PhaseFieldStepper`
 (``dt``, ``initial_state``, ``step``, ``diagnostics``, ``snapshot``), so the time loop,
 trackers and run files are shared.
 """
@@ -23,8 +23,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from phasetumour.model import mass_balance_rhs
-from phasetumour.errors import SimulationError
+from phasetumour.core.errors import SimulationError
+from phasetumour.core.model import mass_balance_rhs
 
 from . import bulk, curve, front, spacing
 
@@ -57,10 +57,10 @@ class ParametricStepper:
 
     Parameters
     ----------
-    model : phasetumour.model.Model
+    model : phasetumour.core.model.Model
     shape : phasetumour.shapes.Shape
         Initial curve; it must be one closed curve (``shape.polygon`` refuses others).
-    config : phasetumour.scenario.ParametricConfig
+    config : parametric.settings.ParametricConfig
         dt, initial vertex count, cut-cell grid size.
     """
 

@@ -4,13 +4,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .io import RunWriter
-from .model import Model
+from .core.model import Model
+from .core.runfile import RunWriter
+from .core.solvers import Stepper, get
+from .core.timeloop import run
+from .core.trackers import HistoryTracker, ProgressTracker, SnapshotTracker
 from .shapes import make_shape
-from .stepper import PhaseFieldStepper
-from .timeloop import run
-from .trackers import HistoryTracker, ProgressTracker, SnapshotTracker
-
 
 
 @dataclass
@@ -18,7 +17,7 @@ class Job:
     """A validated scenario, the stepper built for it and the initial state."""
 
     scenario: object
-    stepper: PhaseFieldStepper
+    stepper: Stepper
     state: object
 
 
@@ -26,16 +25,12 @@ def prepare(scenario):
     """Build the stepper and initial state for ``scenario``.
 
     Everything that can refuse a scenario happens here, before any file is opened;
-    ``ValueError`` (or :class:`~phasetumour.stepper.SimulationError`) names the problem.
+    ``ValueError`` (or :class:`~phasetumour.core.errors.SimulationError`) names the problem.
     """
     model = Model(**scenario.model)
     shape = make_shape(scenario.initial)
-    if scenario.solver == "parametric":
-        from parametric.simulation import ParametricStepper
-
-        stepper = ParametricStepper(model, shape, scenario.parametric)
-    else:
-        stepper = PhaseFieldStepper(model, shape, scenario.phase_field)
+    solver = get(scenario.solver)
+    stepper = solver.make_stepper(model, shape, scenario.settings[solver.table])
     return Job(scenario, stepper, stepper.initial_state())
 
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from phasetumour.allen_cahn import AllenCahn, TimeStepError
+from phasetumour.diffuse.allen_cahn import AllenCahn, TimeStepError
+from phasetumour.diffuse.phasefield import initial_phi, measures
 from phasetumour.grid.refinement import Levels, grid_for_shape
-from phasetumour.phasefield import initial_phi, measures
 
 
 def test_time_step_bound_is_refused():

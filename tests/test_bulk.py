@@ -6,7 +6,7 @@ import pytest
 from parametric import bulk
 from parametric.curve import vertex_normals
 from parametric.cutcell import cut_cells
-from phasetumour.model import Model, radial_pressure
+from phasetumour.core.model import Model, radial_pressure
 
 ALPHA = 0.5
 

@@ -24,7 +24,7 @@ import numpy as np
 import pytest
 
 import phasetumour
-from phasetumour.cli import main
+from phasetumour.commands.cli import main
 
 REPO = Path(__file__).resolve().parent.parent
 RUNS = REPO / "runs"
@@ -395,7 +395,7 @@ def _tiny_argv(scenario, out):
 
 
 def test_ctrl_c_writes_a_valid_file_and_exits_130(tmp_path, capsys, monkeypatch, scenario):
-    from phasetumour.stepper import PhaseFieldStepper
+    from phasetumour.diffuse.stepper import PhaseFieldStepper
 
     original = PhaseFieldStepper.step
     calls = []
@@ -435,7 +435,7 @@ def test_ctrl_c_writes_a_valid_file_and_exits_130(tmp_path, capsys, monkeypatch,
 
 def test_ctrl_c_during_the_pressure_solve_keeps_file_consistent(tmp_path, capsys,
                                                                  monkeypatch, scenario):
-    from phasetumour.pressure import PressureSolver
+    from phasetumour.diffuse.pressure import PressureSolver
 
     original = PressureSolver.solve
     calls = []
@@ -485,7 +485,7 @@ def test_list_runs(capsys, argv):
 
 def test_a_crash_inside_a_run_is_recorded_in_the_file(tmp_path, monkeypatch):
     """A bug (not a solver stop) propagates, but the file is closed and says so."""
-    from phasetumour.stepper import PhaseFieldStepper
+    from phasetumour.diffuse.stepper import PhaseFieldStepper
 
     def broken(self, state):
         raise IndexError("index 0 is out of bounds")

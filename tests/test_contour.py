@@ -4,10 +4,10 @@
 import numpy as np
 import pytest
 
-from phasetumour.contour import total_curvature, zero_contours
+from phasetumour.diffuse import topology
+from phasetumour.diffuse.contour import total_curvature, zero_contours
+from phasetumour.diffuse.phasefield import initial_phi
 from phasetumour.grid.refinement import Levels, grid_for_shape
-from phasetumour.phasefield import initial_phi
-from phasetumour import topology
 
 SHAPES = {
     "circle": (lambda x, y: 1.5 - np.hypot(x, y), -2.0, 2 * np.pi * 1.5),

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from phasetumour.model import Model, radial_radius
+from phasetumour.core.model import Model, radial_radius
+from phasetumour.core.timeloop import run
+from phasetumour.core.trackers import MemoryTracker
 from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
-from phasetumour.timeloop import run
-from phasetumour.trackers import MemoryTracker
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 
@@ -63,7 +63,7 @@ def test_paper_coupling_leaves_the_obstacle_inside_the_tissue_below_its_bound(co
     """alpha = beta = 0.1, epsilon = 0.1: the paper's forcing pi u/(4 alpha) keeps phi = 1
     in the bulk only while u >= -4 alpha b/(pi epsilon) = -0.127, and the radial pressure
     inside is near u(R) - R^2/4 = -0.48. The consistent forcing vanishes at phi = 1."""
-    from phasetumour.diagnostics import warnings
+    from phasetumour.diffuse.diagnostics import warnings
 
     overrides = [f"phase_field.coupling={coupling}", "phase_field.epsilon=0.1",
                  "phase_field.h_fine=0.03", "phase_field.h_interior=0.1",
@@ -95,7 +95,7 @@ def test_paper_coupling_leaves_the_obstacle_inside_the_tissue_below_its_bound(co
 
 
 def test_run_and_show_warn_when_the_paper_coupling_passes_its_bulk_bound(tmp_path, capsys):
-    from phasetumour.cli import main
+    from phasetumour.commands.cli import main
 
     argv = ["run", str(RUNS / "radial-a0.1-b0.1.toml"), "--out", str(tmp_path), "--quiet",
             "--t-end", "0.004", "--set", "output.snapshot_every=0.002"]

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from phasetumour.cli import main
-from phasetumour.contour import zero_contours
+from phasetumour.commands.cli import main
+from phasetumour.diffuse.contour import zero_contours
 from phasetumour.graphics import fields
 from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
@@ -115,7 +115,7 @@ def test_picture_commands_refuse_bad_input(runs, tmp_path, capsys, argv, message
 
 
 def test_compare_refuses_runs_without_a_common_time(runs, tmp_path, capsys):
-    from phasetumour.io import read_run
+    from phasetumour.core.runfile import read_run
     from phasetumour.graphics.compare import compare_figure
 
     pf, pm = runs
@@ -128,7 +128,7 @@ def test_compare_refuses_runs_without_a_common_time(runs, tmp_path, capsys):
 
 
 def test_compare_times_snap_to_common_snapshots(runs):
-    from phasetumour.io import read_run
+    from phasetumour.core.runfile import read_run
     from phasetumour.graphics.compare import compare_figure
 
     a, b = (read_run(p) for p in runs)
@@ -150,7 +150,7 @@ def test_mp4_without_ffmpeg_is_refused_before_anything_is_written(runs, tmp_path
 
 def test_gallery_rows_show_the_papers_times_when_the_run_reaches_them(runs):
     from phasetumour.graphics.gallery import shape_figure
-    from phasetumour.io import read_run
+    from phasetumour.core.runfile import read_run
 
     run = read_run(runs[0])  # snapshots at t = 0, 0.01, 0.02
 
@@ -167,7 +167,7 @@ def test_gallery_rows_show_the_papers_times_when_the_run_reaches_them(runs):
 def test_mesh_figure_windows_both_meshes_on_the_interface_tip(runs, tmp_path):
     from phasetumour.graphics.figures import save
     from phasetumour.graphics.meshes import mesh_figure
-    from phasetumour.io import read_run
+    from phasetumour.core.runfile import read_run
 
     pf, pm = (read_run(p) for p in runs)
     fig = mesh_figure(pf, pm)
@@ -187,7 +187,7 @@ def test_overlay_row_pairs_only_times_both_runs_stored(runs):
     from dataclasses import replace
 
     from phasetumour.graphics.gallery import shape_figure
-    from phasetumour.io import read_run
+    from phasetumour.core.runfile import read_run
 
     pf, pm = (read_run(p) for p in runs)
     # the parametric run as the same scenario, stopped after t = 0.01
@@ -210,7 +210,7 @@ def test_a_row_with_no_time_reached_is_labelled_not_drawn(runs):
     from dataclasses import replace
 
     from phasetumour.graphics.gallery import shape_figure
-    from phasetumour.io import read_run
+    from phasetumour.core.runfile import read_run
 
     pf = read_run(runs[0])
     stopped = replace(pf, snapshots=pf.snapshots[:1])  # as if it ended at t = 0
@@ -225,7 +225,7 @@ def test_a_series_of_one_time_runs_is_drawn_side_by_side(runs):
     from dataclasses import replace
 
     from phasetumour.graphics.gallery import shape_figure
-    from phasetumour.io import read_run
+    from phasetumour.core.runfile import read_run
 
     pf = read_run(runs[0])
     series = [(f"run {k}", replace(pf, scenario=replace(pf.scenario, name=f"run-{k}")))

@@ -5,11 +5,11 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from phasetumour.diffuse.operators import stiffness
+from phasetumour.diffuse.phasefield import initial_phi
 from phasetumour.grid import uniform_grid
 from phasetumour.grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
 from phasetumour.grid.transfer import Transfer
-from phasetumour.operators import stiffness
-from phasetumour.phasefield import initial_phi
 
 EPS = 0.075
 

@@ -1,13 +1,13 @@
-"""Each numba kernel against its numpy reference in phasetumour.operators."""
+"""Each numba kernel against its numpy reference in phasetumour.diffuse.operators."""
 
 import numpy as np
 import pytest
 
-from phasetumour.allen_cahn import AllenCahn
+from phasetumour.diffuse.allen_cahn import AllenCahn
+from phasetumour.diffuse.operators import allen_cahn_residual, pressure_system, projected_jacobi
+from phasetumour.diffuse.phasefield import initial_phi
+from phasetumour.diffuse.pressure import PressureSolver
 from phasetumour.grid.refinement import Levels, grid_for_shape
-from phasetumour.operators import allen_cahn_residual, pressure_system, projected_jacobi
-from phasetumour.phasefield import initial_phi
-from phasetumour.pressure import PressureSolver
 
 EPS = 0.1
 
@@ -79,8 +79,8 @@ def test_allen_cahn_solution_satisfies_complementarity(setting, coupling):
 
 
 def test_diffuse_measures_match_the_reference(setting):
-    from phasetumour.kernels import diffuse_measures
-    from phasetumour.phasefield import measures
+    from phasetumour.diffuse.kernels import diffuse_measures
+    from phasetumour.diffuse.phasefield import measures
 
     grid, phi, kappa = setting
     area, perimeter, u_min = diffuse_measures(phi, grid.area, EPS, kappa)

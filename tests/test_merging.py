@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from phasetumour.commands.cli import main
+from phasetumour.core.runfile import read_run
 from phasetumour.graphics.fields import finest_raster
-from phasetumour.io import read_run
-from phasetumour.cli import main
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 COARSE = ["--t-end", "1.5", "--set", "output.snapshot_every=0.1",

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from phasetumour.model import (
+from phasetumour.core.model import (
     Model,
     mass_balance_rhs,
     mode_growth_rate,

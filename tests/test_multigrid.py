@@ -6,10 +6,10 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
+from phasetumour.diffuse.multigrid import Multigrid, as_pyamg
+from phasetumour.diffuse.phasefield import initial_phi
+from phasetumour.diffuse.pressure import PressureSolver
 from phasetumour.grid.refinement import Levels, grid_for_shape
-from phasetumour.multigrid import Multigrid, as_pyamg
-from phasetumour.phasefield import initial_phi
-from phasetumour.pressure import PressureSolver
 
 EPS = 0.1
 

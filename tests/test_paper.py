@@ -9,8 +9,8 @@ from pathlib import Path
 import h5py
 from PIL import Image
 
-from phasetumour.cli import main
-from phasetumour.paper import collect, plan, quick_overrides
+from phasetumour.commands.cli import main
+from phasetumour.commands.paper import collect, plan, quick_overrides
 from phasetumour.scenario import load_scenario
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"

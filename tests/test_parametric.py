@@ -14,14 +14,15 @@ import numpy as np
 import pytest
 import shapely
 
-from phasetumour.cli import main
 from parametric import curve
 from parametric.simulation import ParametricStepper
-from phasetumour.model import Model, radial_pressure, radial_radius
-from phasetumour.scenario import ParametricConfig, load_scenario
+from phasetumour.commands.cli import main
+from phasetumour.core.model import Model, radial_pressure, radial_radius
+from phasetumour.core.timeloop import run
+from phasetumour.core.trackers import MemoryTracker
+from parametric.settings import ParametricConfig
+from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
-from phasetumour.timeloop import run
-from phasetumour.trackers import MemoryTracker
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 T_END = 0.5

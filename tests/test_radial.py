@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from phasetumour.model import Model, radial_pressure, radial_radius
+from phasetumour.core.model import Model, radial_pressure, radial_radius
+from phasetumour.core.timeloop import run
+from phasetumour.core.trackers import MemoryTracker
 from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
-from phasetumour.timeloop import run
-from phasetumour.trackers import MemoryTracker
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
+from phasetumour.diffuse.settings import PhaseFieldConfig
 from phasetumour.scenario import (
     OutputConfig,
-    PhaseFieldConfig,
     Scenario,
     ScenarioError,
     dumps,

@@ -27,10 +27,10 @@ import numpy as np
 import pytest
 
 from parametric.simulation import ParametricStepper
-from phasetumour.model import Model, mode_growth_rate, steady_circle_stable
-from phasetumour.scenario import ParametricConfig
+from phasetumour.core.model import Model, mode_growth_rate, steady_circle_stable
+from phasetumour.core.timeloop import run
+from parametric.settings import ParametricConfig
 from phasetumour.shapes import Polar
-from phasetumour.timeloop import run
 
 
 def mode_amplitude(X, n=2, samples=512):

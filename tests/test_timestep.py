@@ -7,14 +7,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from phasetumour.cli import main
-from phasetumour.io import read_run
-from phasetumour.model import Model, radial_radius
+from phasetumour.commands.cli import main
+from phasetumour.core.model import Model, radial_radius
+from phasetumour.core.runfile import read_run
+from phasetumour.core.timeloop import run
+from phasetumour.core.trackers import MemoryTracker
+from phasetumour.diffuse.timestep import StepControl, step_bound
 from phasetumour.scenario import ScenarioError, load_scenario
 from phasetumour.simulation import prepare
-from phasetumour.timeloop import run
-from phasetumour.timestep import StepControl, step_bound
-from phasetumour.trackers import MemoryTracker
 
 RUNS = Path(__file__).resolve().parent.parent / "runs"
 

@@ -1,6 +1,6 @@
 """The picture commands of the command line: ``plot``, ``compare`` and ``movie``.
 
-Each takes the parsed arguments, raises :class:`phasetumour.errors.UserError` for what the
+Each takes the parsed arguments, raises :class:`phasetumour.core.errors.UserError` for what the
 user can fix (a missing or foreign file, a time outside the run, an unwritable directory)
 and prints the paths it wrote.
 """
@@ -9,9 +9,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..errors import UserError
-from ..io import read_run
-from ..outputs import output_directory
+from ..core.errors import UserError
+from ..core.outputs import output_directory
+from ..core.runfile import read_run
 
 
 def load(path):

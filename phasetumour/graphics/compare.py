@@ -17,7 +17,7 @@ import numpy as np
 import shapely
 
 from . import panels
-from .figures import box_of, exact_radius, is_radial, spread
+from .figures import box_of, draws_phi, exact_radius, is_radial, spread, under_over
 
 
 #: Two snapshot times are the same when they differ by at most this times max(1, |t|):
@@ -54,11 +54,6 @@ def distances(a, b, times):
     return rows
 
 
-def _background(run):
-    """Whether ``run``'s field can be drawn under both interfaces (it is a phase field)."""
-    return run.solver == "phase-field"
-
-
 def compare_figure(a, b, times=None, shown=4):
     """Panels at up to ``shown`` common times (or ``times``), then the histories and the
     distance between the interfaces at every common time."""
@@ -72,7 +67,7 @@ def compare_figure(a, b, times=None, shown=4):
         # each requested time to the nearest time both runs stored
         c = np.array(common)
         times = sorted({float(c[np.argmin(np.abs(c - t))]) for t in times})
-    under, over = (a, b) if _background(a) or not _background(b) else (b, a)
+    under, over = under_over(a, b)
     snaps_u, snaps_o = under.nearest(times), over.nearest(times)
     box_u, box_o = box_of(under), box_of(over)
     n = len(snaps_u)
@@ -82,14 +77,14 @@ def compare_figure(a, b, times=None, shown=4):
     xlim, ylim = panels.limits(snaps_u + snaps_o, box_u if box_u else box_o)
     vmin, vmax = panels.u_range(snaps_u)
     for ax, su, so in zip(axes, snaps_u, snaps_o):
-        if under.solver == "phase-field":
+        if draws_phi(under):
             image = panels.draw_phi(ax, su, box_u)
         else:
             image = panels.draw_u(ax, su, box_u, vmin, vmax)
         panels.draw_interface(ax, so, box_o, color="gold", lw=1.2, label=over.solver)
         panels.finish_axis(ax, xlim, ylim, f"t = {su.t:g}")
     top.colorbar(image, ax=list(axes), shrink=0.85,
-                 label="phi" if under.solver == "phase-field" else "u")
+                 label="phi" if draws_phi(under) else "u")
     axes[0].legend(loc="lower left", fontsize=7, framealpha=0.8)
     top.suptitle(f"{under.name} ({under.solver}, black) and {over.name} "
                  f"({over.solver}, gold)", fontsize=10)

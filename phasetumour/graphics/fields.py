@@ -5,7 +5,7 @@ A phase-field snapshot holds the quadtree leaves as centres ``x``, ``y`` and siz
 level becomes an image of its own resolution with NaN where its cells are absent; drawn
 on top of each other the images show every leaf as its own square, with no resampling.
 For contours the leaves are copied onto the finest lattice (a coarse leaf fills the fine
-cells it covers), exactly as :mod:`phasetumour.contour` does on the live grid.
+cells it covers), exactly as :mod:`phasetumour.diffuse.contour` does on the live grid.
 
 Nothing here imports matplotlib.
 """

@@ -4,14 +4,25 @@ epsilon study (``converge``)."""
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..model import Model, radial_radius
+from ..core.model import Model, radial_radius
+from ..core.solvers import get
 from . import panels
 
 
 def box_of(run):
-    """Half-width of the phase-field domain, or None for a parametric run."""
-    pf = run.scenario.phase_field
-    return pf.box if (pf is not None and run.solver == "phase-field") else None
+    """Half-width of the square the run's solver computes on, or None when its domain
+    follows the front."""
+    return get(run.solver).domain_of(run.scenario)
+
+
+def draws_phi(run):
+    """Whether the run's solver has a phase field to draw (under the other's interface)."""
+    return "phi" in get(run.solver).drawn
+
+
+def under_over(a, b):
+    """The two runs ordered so that the one with a phase field, if any, lies under."""
+    return (a, b) if draws_phi(a) or not draws_phi(b) else (b, a)
 
 
 def spread(times, count=4):
@@ -33,7 +44,7 @@ def snapshot_figure(run, times=None, grid=False):
     phase field in red and blue below it."""
     snaps = run.nearest(default_times(run) if times is None else times)
     box = box_of(run)
-    rows = 2 if run.solver == "phase-field" else 1
+    rows = 2 if draws_phi(run) else 1
     fig, axes = plt.subplots(rows, len(snaps), figsize=(2.6 * len(snaps) + 0.8, 2.6 * rows),
                              squeeze=False, constrained_layout=True)
     xlim, ylim = panels.limits(snaps, box)

@@ -21,15 +21,14 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..diagnostics import warnings
-from ..io import read_run, unreadable
-from ..model import Model, radial_pressure
+from ..core.model import Model, radial_pressure
+from ..core.runfile import read_run, unreadable
+from ..core.solvers import get
 from . import meshes, panels
 from .compare import matching_times, same_time
-from .figures import box_of, exact_radius, save, spread
+from .figures import box_of, draws_phi, exact_radius, save, spread, under_over
 
 RADIAL = ("f:radial", "f:radial2")
-COLOURS = {"parametric": "tab:red", "phase-field": "k"}
 
 
 def _ray(snapshot):
@@ -54,7 +53,7 @@ def radial_figure(entries):
         t_last = min(run.snapshots[-1].t for run in runs)
         for run in runs:
             twin = run.scenario.name.endswith("-consistent")
-            style = dict(color="0.55", ls="--") if twin else dict(color=COLOURS[run.solver])
+            style = dict(color="0.55", ls="--") if twin else dict(color=get(run.solver).colour)
             label = "phase field, consistent" if twin else run.solver
             ax_r.plot(run.history["t"], run.history["radius"], label=label, **style)
             r, u = _ray(run.nearest([t_last])[0])
@@ -142,7 +141,7 @@ def shape_figure(rows, times_count=4, figure_times=None):
             fig.colorbar(image, ax=list(axes[row, :]), shrink=0.85, label="u")
     for k, (name, pair) in enumerate(overlays):
         row = len(rows) + k
-        pf, pm = pair["phase-field"], pair["parametric"]
+        pf, pm = under_over(*pair.values())
         # only the times both runs stored: a run that stopped early has no later ones
         pairs = [(col, pf.nearest([t])[0], pm.nearest([t])[0])
                  for col, t in enumerate(times_of[name])]
@@ -232,7 +231,7 @@ def draw_gallery(items, out, quick, log=print):
             except (OSError, ValueError, KeyError) as exc:  # held by another process
                 log(f"{item.path}: not drawn ({unreadable(exc)})")
                 continue
-            item.warnings = warnings(run.scenario, run.history)
+            item.warnings = get(run.solver).run_warnings(run.scenario, run.history)
             runs.append(run)
         runs = [r for r in runs if r.snapshots]
         if not runs:
@@ -244,8 +243,9 @@ def draw_gallery(items, out, quick, log=print):
         log(f"wrote {png}")
         figures.append((label, png, group))
         by_solver = {run.solver: run for run in runs}
-        pair = (by_solver.get("phase-field"), by_solver.get("parametric"))
-        if label == meshes.SOURCE and None not in pair and matching_times(*pair):
+        pair = under_over(*by_solver.values()) if len(by_solver) == 2 else (None, None)
+        if (label == meshes.SOURCE and None not in pair and draws_phi(pair[0])
+                and matching_times(*pair)):
             fig = meshes.mesh_figure(*pair)
             fig.suptitle(f"{meshes.LABEL} (the runs of {label})", fontsize=11)
             png = save(fig, Path(out) / "f_meshes.png", dpi=90)

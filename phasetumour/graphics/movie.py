@@ -14,7 +14,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 
 from . import panels
-from .figures import box_of
+from .figures import box_of, draws_phi
 
 
 def movie_format(fmt=None):
@@ -36,7 +36,7 @@ def write_movie(run, path, fmt=None, fps=8, dpi=80, grid=False, progress=None):
 
     Parameters
     ----------
-    run : phasetumour.io.RunFile
+    run : phasetumour.core.runfile.RunFile
     path : str or Path
     fmt : {"gif", "mp4"}, optional
         Default and check: :func:`movie_format`.
@@ -45,7 +45,7 @@ def write_movie(run, path, fmt=None, fps=8, dpi=80, grid=False, progress=None):
     """
     fmt = movie_format(fmt)
     snaps, box = run.snapshots, box_of(run)
-    rows = 2 if run.solver == "phase-field" else 1
+    rows = 2 if draws_phi(run) else 1
     fig, axes = plt.subplots(1, rows, figsize=(3.6 * rows + 0.6, 3.6), squeeze=False,
                              constrained_layout=True)
     axes = axes[0]

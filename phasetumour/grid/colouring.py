@@ -9,7 +9,7 @@ red-black checkerboard; level jumps may add a third or fourth colour.
 
 import numpy as np
 
-from ..jit import jit
+from ..core.jit import jit
 
 
 @jit

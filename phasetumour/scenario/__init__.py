@@ -20,7 +20,8 @@ phase-field discretisation and the output schedule::
     [parametric]   dt, vertices, h_bulk      (required only for solver = "parametric")
 
 Validation is table-driven: ``_TOP`` and ``_TABLES`` give each key its converter
-(type and range) and default, ``_SHAPES`` the keys of each initial shape, and
+(type and range) and default, ``SHAPE_TABLE`` the keys of each initial shape, each
+solver the keys of its own table (:mod:`phasetumour.core.solvers`), and
 ``_CHECKS`` the few rules that relate keys to each other. Every failure raises
 :class:`ScenarioError` with a one-line message that starts with the dotted key,
 e.g. ``model.alpha: must be > 0, got -1.0``.
@@ -31,27 +32,15 @@ The modules follow the path of a file: :mod:`.load` reads it and applies overrid
 back as TOML.
 """
 
-from .config import (
-    COUPLINGS,
-    SOLVERS,
-    OutputConfig,
-    ParametricConfig,
-    PhaseFieldConfig,
-    Scenario,
-    ScenarioError,
-)
+from .config import OutputConfig, Scenario, ScenarioError
 from .load import list_scenarios, load_scenario, loads_scenario, simulation_text
 from .schema import PRESENTATION_KEYS, SHAPES
 from .writer import dumps
 
 __all__ = [
     "ScenarioError",
-    "PhaseFieldConfig",
-    "ParametricConfig",
     "OutputConfig",
     "Scenario",
-    "SOLVERS",
-    "COUPLINGS",
     "SHAPES",
     "PRESENTATION_KEYS",
     "load_scenario",

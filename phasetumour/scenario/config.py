@@ -5,8 +5,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-SOLVERS = ("phase-field", "parametric")
-COUPLINGS = ("consistent", "paper")
 
 
 class ScenarioError(ValueError):
@@ -17,71 +15,6 @@ class ScenarioError(ValueError):
     """
 
 
-
-
-@dataclass(frozen=True)
-class PhaseFieldConfig:
-    """Discretisation of the diffuse-interface scheme (DESIGN.md section 2).
-
-    Attributes
-    ----------
-    epsilon : float
-        Interface width parameter; the profile is ``sin(d/epsilon)`` over ``|d| < pi*epsilon/2``.
-    dt : float or "auto"
-        Time step, ``dt < epsilon**2/(beta+gamma)``; ``"auto"`` lets the stepper choose
-        each step (:mod:`phasetumour.timestep`).
-    dt_tol : float
-        With ``dt = "auto"``: the largest change of phi in one step (the front then moves
-        at most about ``dt_tol * epsilon`` per step).
-    box : float
-        Half-width of the computational square ``D = [-box, box]**2``.
-    h_fine, h_interior, h_coarse : float
-        Target cell sizes on the interface band, inside (``phi = 1``) and outside (``phi = -1``).
-    buffer : float
-        Width of the band of fine cells added around ``|phi| < 1``.
-    pressure_tol : float
-        Relative residual of the first pressure solve on a grid, and the floor of all.
-    pressure_step_tol : float
-        Fraction of its warm start's residual a later pressure solve leaves
-        (:mod:`phasetumour.pressure`); 0 solves every step to ``pressure_tol``.
-    ac_tol : float
-        Complementarity residual at which the Allen-Cahn solve stops.
-    coupling : str
-        How pressure and curvature enter the diffuse interface: ``"paper"`` (the paper's
-        scheme) or ``"consistent"`` (DESIGN.md section 2, the default).
-    """
-
-    epsilon: float
-    dt: float | str
-    box: float
-    h_fine: float
-    h_interior: float
-    h_coarse: float
-    buffer: float
-    pressure_tol: float
-    ac_tol: float
-    coupling: str = "consistent"
-    pressure_step_tol: float = 0.1
-    dt_tol: float = 0.05
-
-
-@dataclass(frozen=True)
-class ParametricConfig:
-    """Discretisation of the front-tracking scheme (DESIGN.md section 3).
-
-    Attributes
-    ----------
-    dt : float
-        Time step.
-    vertices : int
-        Number of polygon vertices at t = 0; their spacing is kept near the initial one.
-    h_bulk : float
-        Cell size of the Cartesian grid of the cut-cell pressure solve.
-    """
-
-    dt: float
-    vertices: int
-    h_bulk: float
 
 
 @dataclass(frozen=True)
@@ -114,11 +47,11 @@ class Scenario:
     initial : dict
         ``shape`` and its parameters, ``center`` filled in; coordinates and sizes as
         floats (lists of floats), mode numbers as ints.
-    phase_field : PhaseFieldConfig or None
-        Present when the file has a ``[phase_field]`` table (required for that solver).
     output : OutputConfig
-    parametric : ParametricConfig or None
-        Present when the file has a ``[parametric]`` table (required for that solver).
+    settings : dict
+        Each registered solver's table (:mod:`phasetumour.core.solvers`) by name, as
+        that solver's config, or ``None`` when the file has no such table (it must have
+        its own solver's). Each is also an attribute: ``scenario.phase_field``.
     text : str
         TOML text of the document after overrides (``dumps`` of it): what to store
         with the results so that the run can be repeated.
@@ -131,11 +64,17 @@ class Scenario:
     solver: str
     model: dict
     initial: dict
-    phase_field: PhaseFieldConfig | None
     output: OutputConfig
     text: str
+    settings: dict
     path: str | None = None
-    parametric: ParametricConfig | None = None
     figure: str = ""
     paper_solvers: tuple = ()
     figure_times: tuple = ()
+
+    def __getattr__(self, name):
+        # only called for names that are not fields: a solver's table
+        settings = self.__dict__.get("settings", {})
+        if name in settings:
+            return settings[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")

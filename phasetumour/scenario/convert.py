@@ -13,11 +13,11 @@ from .config import ScenarioError
 Converter = Callable[[str, Any], Any]
 
 
-def _error(key: str, message: str) -> ScenarioError:
+def scenario_error(key: str, message: str) -> ScenarioError:
     return ScenarioError(f"{key}: {message}")
 
 
-def _describe(value: Any) -> str:
+def describe(value: Any) -> str:
     """Short one-line description of a raw TOML value, for 'got ...'."""
     if isinstance(value, bool):
         return f"boolean {str(value).lower()}"
@@ -30,76 +30,76 @@ def _describe(value: Any) -> str:
     return f"{kind or type(value).__name__} {text}"
 
 
-def _number(key: str, value: Any) -> float:
+def number(key: str, value: Any) -> float:
     # bool is a subclass of int, but `radius = true` is a mistake, not 1.0
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise _error(key, f"must be a number, got {_describe(value)}")
+        raise scenario_error(key, f"must be a number, got {describe(value)}")
     try:
         x = float(value)
     except OverflowError:  # an integer beyond the float range
         x = math.inf
     if not math.isfinite(x):
-        raise _error(key, f"must be a finite number, got {_describe(value)}")
+        raise scenario_error(key, f"must be a finite number, got {describe(value)}")
     return x
 
 
-def _integer(key: str, value: Any) -> int:
+def integer(key: str, value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise _error(key, f"must be an integer, got {_describe(value)}")
+        raise scenario_error(key, f"must be an integer, got {describe(value)}")
     return value
 
 
-def _string(key: str, value: Any) -> str:
+def string(key: str, value: Any) -> str:
     if not isinstance(value, str):
-        raise _error(key, f"must be a string, got {_describe(value)}")
+        raise scenario_error(key, f"must be a string, got {describe(value)}")
     return value
 
 
-def _checked(convert: Converter, test: Callable[[Any], bool], requirement: str) -> Converter:
+def checked(convert: Converter, test: Callable[[Any], bool], requirement: str) -> Converter:
     """``convert``, then refuse values failing ``test`` with 'must <requirement>, got x'."""
 
-    def checked(key: str, value: Any) -> Any:
+    def convert_checked(key: str, value: Any) -> Any:
         x = convert(key, value)
         if not test(x):
-            raise _error(key, f"must {requirement}, got {x!r}")
+            raise scenario_error(key, f"must {requirement}, got {x!r}")
         return x
 
-    return checked
+    return convert_checked
 
 
-def _array(*items: Converter, what: str) -> Converter:
+def array_of(*items: Converter, what: str) -> Converter:
     """A fixed-length array whose elements are converted position by position."""
 
     def convert(key: str, value: Any) -> list:
         if not isinstance(value, list) or len(value) != len(items):
-            raise _error(key, f"must be an array {what}, got {_describe(value)}")
+            raise scenario_error(key, f"must be an array {what}, got {describe(value)}")
         return [item(f"{key}[{i}]", x) for i, (item, x) in enumerate(zip(items, value))]
 
     return convert
 
 
-def _list_of(item: Converter, what: str, min_length: int = 0) -> Converter:
+def list_of(item: Converter, what: str, min_length: int = 0) -> Converter:
     """An array of any length >= ``min_length`` whose elements all go through ``item``."""
 
     def convert(key: str, value: Any) -> list:
         if not isinstance(value, list):
-            raise _error(key, f"must be an array of {what}, got {_describe(value)}")
+            raise scenario_error(key, f"must be an array of {what}, got {describe(value)}")
         if len(value) < min_length:
-            raise _error(key, f"must have at least {min_length} element(s), got {len(value)}")
+            raise scenario_error(key, f"must have at least {min_length} element(s), got {len(value)}")
         return [item(f"{key}[{i}]", x) for i, x in enumerate(value)]
 
     return convert
 
 
-_POSITIVE = _checked(_number, lambda x: x > 0, "be > 0")
-_NONNEGATIVE = _checked(_number, lambda x: x >= 0, "be >= 0")
-_POSITIVE_INT = _checked(_integer, lambda n: n > 0, "be a positive integer")
-_POINT = _array(_number, _number, what="[x, y] of two numbers")
-_SEMI_AXES = _array(_POSITIVE, _POSITIVE, what="[a, b] of two positive numbers")
-_NAME_RE = re.compile(r"[A-Za-z0-9._-]+")
-_SINGLE_LINE = _checked(_string, lambda s: "\n" not in s and "\r" not in s, "be a single line")
+POSITIVE = checked(number, lambda x: x > 0, "be > 0")
+NONNEGATIVE = checked(number, lambda x: x >= 0, "be >= 0")
+POSITIVE_INT = checked(integer, lambda n: n > 0, "be a positive integer")
+POINT = array_of(number, number, what="[x, y] of two numbers")
+SEMI_AXES = array_of(POSITIVE, POSITIVE, what="[a, b] of two positive numbers")
+NAME_RE = re.compile(r"[A-Za-z0-9._-]+")
+SINGLE_LINE = checked(string, lambda s: "\n" not in s and "\r" not in s, "be a single line")
 
 
-def _one_of(choices: Iterable[str]) -> Converter:
+def one_of(choices: Iterable[str]) -> Converter:
     choices = tuple(choices)
-    return _checked(_string, lambda s: s in choices, "be one of " + ", ".join(map(repr, choices)))
+    return checked(string, lambda s: s in choices, "be one of " + ", ".join(map(repr, choices)))

@@ -7,8 +7,9 @@ import tomllib
 from pathlib import Path
 from typing import Any, Iterable
 
-from .config import OutputConfig, ParametricConfig, PhaseFieldConfig, Scenario, ScenarioError
-from .schema import _SOLVER_TABLES, _TOP, PRESENTATION_KEYS
+from ..core.solvers import solvers
+from .config import OutputConfig, Scenario, ScenarioError
+from .schema import _TOP, PRESENTATION_KEYS
 from .validate import _validate
 from .writer import _BARE_KEY, dumps
 
@@ -97,13 +98,11 @@ def loads_scenario(
         solver=clean["solver"],
         model=clean["model"],
         initial=clean["initial"],
-        phase_field=(PhaseFieldConfig(**clean["phase_field"])
-                     if clean["phase_field"] is not None else None),
         output=OutputConfig(**clean["output"]),
         text=dumps(doc),
+        settings={s.table: None if clean[s.table] is None else s.config(**clean[s.table])
+                  for s in solvers().values()},
         path=path,
-        parametric=(ParametricConfig(**clean["parametric"])
-                    if clean["parametric"] is not None else None),
         figure=clean["figure"],
         paper_solvers=tuple(clean["paper_solvers"]),
         figure_times=tuple(clean["figure_times"]),
@@ -133,7 +132,7 @@ def simulation_text(text: str) -> str:
     computed the same thing."""
     doc = tomllib.loads(text)
     solver = doc.get("solver", _TOP["solver"].default)
-    unused = {table for name, table in _SOLVER_TABLES.items() if name != solver}
+    unused = {s.table for name, s in solvers().items() if name != solver}
     return dumps({k: v for k, v in doc.items()
                   if k not in PRESENTATION_KEYS and k not in unused})
 

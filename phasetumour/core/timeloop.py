@@ -1,6 +1,6 @@
 """The time loop: steps a stepper to ``t_end`` and tells its trackers what happened.
 
-The loop owns no numerics and writes nothing itself. Trackers (:mod:`phasetumour.trackers`)
+The loop owns no numerics and writes nothing itself. Trackers (:mod:`phasetumour.core.trackers`)
 implement ``start(state)``, ``step(state)`` and ``finish(state, reason)``; ``finish`` runs
 whatever ended the loop: the end time, Ctrl-C or a solver error.
 """
@@ -29,7 +29,7 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
     state : the final state
     reason : str
         ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message>"`` (a
-        ``RuntimeError``, such as :class:`~phasetumour.errors.SimulationError`).
+        ``RuntimeError``, such as :class:`~phasetumour.core.errors.SimulationError`).
 
     Any other exception is a bug: the trackers still finish (with the reason
     ``"crashed: <type>: <message>"``, so a run file says so) and the exception propagates.

@@ -7,7 +7,7 @@ r"""The diffuse-domain Robin pressure solve (``equation_phase_FEM_u``).
 
 then :math:`u^n := 0` where :math:`\varphi^n = -1`. The SPD M-matrix is solved by CG
 preconditioned with one V-cycle of the quadtree's own multigrid
-(:mod:`phasetumour.multigrid`): the interpolation is parent-to-children, fixed while the
+(:mod:`phasetumour.diffuse.multigrid`): the interpolation is parent-to-children, fixed while the
 grid is, and the coarse operators are Galerkin sums refreshed every step at the cost of
 about ten matrix-vector products, so nothing is set up per step and no hierarchy ages.
 The whole CG runs in one compiled call.
@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from .errors import SimulationError
+from ..core.errors import SimulationError
 from .kernels import assemble_pressure
 from .multigrid import Multigrid
 

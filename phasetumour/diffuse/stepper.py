@@ -14,16 +14,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..core.errors import SimulationError
+from ..core.model import mass_balance_rhs
+from ..grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
+from ..grid.transfer import Transfer
 from .allen_cahn import AllenCahn
-from .errors import SimulationError
-from .topology import total_curvature
-from .grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
-from .grid.transfer import Transfer
-from .model import mass_balance_rhs
 from .kernels import diffuse_measures
 from .phasefield import initial_phi
 from .pressure import PressureSolver
 from .timestep import StepControl
+from .topology import total_curvature
 
 
 @dataclass
@@ -41,15 +41,15 @@ class State:
 
 class PhaseFieldStepper:
     """Advance the phase-field model by fixed steps ``dt``, or by steps it chooses
-    (``dt = "auto"``, :mod:`phasetumour.timestep`).
+    (``dt = "auto"``, :mod:`phasetumour.diffuse.timestep`).
 
     Parameters
     ----------
-    model : phasetumour.model.Model
+    model : phasetumour.core.model.Model
         Q, alpha, beta, gamma.
     shape : phasetumour.shapes.Shape
         Initial curve :math:`\\Gamma(0)`.
-    config : phasetumour.scenario.PhaseFieldConfig
+    config : phasetumour.diffuse.settings.PhaseFieldConfig
         epsilon, dt, box, target sizes, buffer, solver tolerances.
     """
 

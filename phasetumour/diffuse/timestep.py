@@ -4,7 +4,7 @@ An automatic step is bounded by
 
 - the monotonicity bound: :math:`\Delta t \le \tfrac12\varepsilon^2/b`, half the step
   beyond which the Allen-Cahn problem is no longer strictly monotone
-  (:func:`phasetumour.allen_cahn.check_time_step`);
+  (:func:`phasetumour.diffuse.allen_cahn.check_time_step`);
 - with the paper's coupling, the explicit pressure-velocity limit
   :math:`\Delta t \le 0.3\,\alpha\varepsilon`. Measured on the radial case
   (:math:`\beta = 0.1`, :math:`h = \varepsilon/3.2`, the radius oscillating from step to
@@ -47,7 +47,7 @@ class StepControl:
 
     @classmethod
     def for_config(cls, config, model):
-        """From a :class:`~phasetumour.scenario.PhaseFieldConfig` and the model."""
+        """From a :class:`~phasetumour.diffuse.settings.PhaseFieldConfig` and the model."""
         if config.dt != "auto":
             return cls(float(config.dt))
         bound = step_bound(config.epsilon, model.b, model.alpha, config.coupling)

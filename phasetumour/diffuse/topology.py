@@ -12,13 +12,13 @@ with :math:`n_1, n_3` the blocks holding one or three tissue pixels and :math:`n
 blocks holding two diagonal ones. Only blocks that hold both signs count, and they lie
 where :math:`\varphi` changes sign, on the finest cells of the band, so the sum costs a
 pass over the finest cells instead of a raster of the band's bounding box
-(:func:`phasetumour.contour.total_curvature` traces the contour and is the reference).
+(:func:`phasetumour.diffuse.contour.total_curvature` traces the contour and is the reference).
 """
 
 import numpy as np
 
-from .errors import SimulationError
-from .jit import jit
+from ..core.errors import SimulationError
+from ..core.jit import jit
 
 
 @jit

@@ -13,8 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import UserError
-from .outputs import output_directory
+from ..core.errors import UserError
+from ..core.outputs import output_directory
+from ..core.paths import SHIPPED_RUNS
+from ..core.solvers import get, names, solvers
 
 EXIT_USER_ERROR = 2
 
@@ -27,7 +29,7 @@ class _Parser(argparse.ArgumentParser):
 
 def _runs_directory():
     here = Path.cwd() / "runs"
-    return here if here.is_dir() else Path(__file__).resolve().parent.parent / "runs"
+    return here if here.is_dir() else SHIPPED_RUNS
 
 
 def _output_path(directory, name):
@@ -35,10 +37,10 @@ def _output_path(directory, name):
 
 
 def cmd_run(args):
-    from .scenario import ScenarioError, load_scenario
-    from .errors import SimulationError
-    from .io import read_history
-    from .simulation import execute, prepare
+    from ..scenario import ScenarioError, load_scenario
+    from ..core.errors import SimulationError
+    from ..core.runfile import read_history
+    from ..simulation import execute, prepare
 
     overrides = [*(args.set or ()), *([f"solver={args.solver}"] if args.solver else [])]
     try:
@@ -69,7 +71,7 @@ def cmd_run(args):
 
 
 def cmd_list(args):
-    from .scenario import list_scenarios
+    from ..scenario import list_scenarios
 
     directory = Path(args.directory) if args.directory else _runs_directory()
     if not directory.is_dir():
@@ -80,8 +82,8 @@ def cmd_list(args):
 
 
 def cmd_show(args):
-    from .io import read_history, read_scenario_text, summary
-    from .scenario import ScenarioError, loads_scenario
+    from ..core.runfile import read_history, read_scenario_text, summary
+    from ..scenario import ScenarioError, loads_scenario
 
     if not Path(args.file).is_file():
         raise UserError(f"{args.file}: no such file")
@@ -102,16 +104,14 @@ def cmd_show(args):
 
 
 def _warn(scenario, history):
-    from .diagnostics import warnings
-
-    for message in warnings(scenario, history):
+    for message in get(scenario.solver).run_warnings(scenario, history):
         print(f"phasetumour: warning: {message}", file=sys.stderr)
 
 
 def _radial_comparison(text, history):
     """For a circle, the final radius against the exact solution of the model."""
-    from .model import Model, radial_radius
-    from .scenario import ScenarioError, loads_scenario
+    from ..core.model import Model, radial_radius
+    from ..scenario import ScenarioError, loads_scenario
 
     try:
         scenario = loads_scenario(text)
@@ -127,9 +127,9 @@ def _radial_comparison(text, history):
 
 def cmd_converge(args):
     from .converge import format_table, study
-    from .graphics.figures import convergence_plot
-    from .errors import SimulationError
-    from .scenario import ScenarioError
+    from ..graphics.figures import convergence_plot
+    from ..core.errors import SimulationError
+    from ..scenario import ScenarioError
 
     if any(e <= 0 for e in args.epsilon) or len(set(args.epsilon)) != len(args.epsilon):
         raise UserError("--epsilon: give distinct positive values")
@@ -153,21 +153,20 @@ def cmd_converge(args):
 def cmd_bench(args):
     if args.t_end is not None and not args.t_end > 0:
         raise UserError(f"bench: --t-end must be positive, got {args.t_end:g}")
-    from .errors import SimulationError
+    from ..core.errors import SimulationError
 
+    solver = get(args.solver)
+    options = {"json_output": args.json, "t_end": args.t_end, "quiet": args.quiet}
     if args.plot is not None:
-        if args.solver == "parametric":
-            raise UserError("bench: --plot is for the phase-field solver")
+        if not solver.bench_plot:
+            plotting = ", ".join(s.name for s in solvers().values() if s.bench_plot)
+            raise UserError(f"bench: --plot is for the {plotting} solver")
         if not Path(args.plot).resolve().parent.is_dir():
             raise UserError(f"bench: --plot: no directory {Path(args.plot).parent}")
-    options = {"json_output": args.json, "t_end": args.t_end, "quiet": args.quiet}
-    if args.solver == "parametric":
-        from parametric.bench import main as bench_main
-    else:
-        from .bench import main as bench_main
+    if solver.bench_plot:
         options["plot_path"] = args.plot
     try:
-        return bench_main(**options)
+        return solver.run_bench(**options)
     except SimulationError as exc:
         print(f"phasetumour: bench: {exc}", file=sys.stderr)
         return 1
@@ -184,7 +183,7 @@ def build_parser():
     run.add_argument("--t-end", type=float, help="override output.t_end")
     run.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                      help="override one scenario value (repeatable)")
-    run.add_argument("--solver", choices=("phase-field", "parametric"),
+    run.add_argument("--solver", choices=names(),
                      help="override the scenario's solver")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=cmd_run)
@@ -211,7 +210,7 @@ def build_parser():
 
     bench = sub.add_parser("bench", help="phase field: quadtree against uniform grid; "
                            "parametric: the split of a step and its growth with h_bulk")
-    bench.add_argument("--solver", choices=("phase-field", "parametric"),
+    bench.add_argument("--solver", choices=names(),
                        default="phase-field", help="which solver to time")
     bench.add_argument("--json", action="store_true", help="end with one JSON line")
     bench.add_argument("--t-end", type=float,
@@ -278,7 +277,7 @@ def cmd_paper(args):
 def _graphics(name):
     """A picture command, imported (with matplotlib) only when it runs."""
     def command(args):
-        from .graphics import commands
+        from ..graphics import commands
 
         return getattr(commands, name)(args)
     return command

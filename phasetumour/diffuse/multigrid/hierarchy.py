@@ -14,7 +14,7 @@ operators are the Galerkin products
 
 a sum of fine entries into coarse ones along a map fixed with the grid, so refreshing
 all of them is one pass over the stored entries of every level
-(:func:`phasetumour.multigrid.kernels.galerkin`; with the reciprocal diagonals and the
+(:func:`phasetumour.diffuse.multigrid.kernels.galerkin`; with the reciprocal diagonals and the
 coarsest inverse about ten products of :math:`A_0` with a vector, measured by ``bench``). For the two-point flux operator these
 are the finite-volume operators of the coarser trees, each face carrying the summed
 transmissibility of the fine faces it covers, and the sums of the Robin terms on the
@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from ..grid.colouring import greedy_colours, sweep_order
+from ...grid.colouring import greedy_colours, sweep_order
 
 
 @dataclass(frozen=True)

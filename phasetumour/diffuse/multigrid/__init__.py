@@ -8,7 +8,7 @@ against.
 
 import numpy as np
 
-from ..errors import SimulationError
+from ...core.errors import SimulationError
 from . import kernels
 from .hierarchy import TreeHierarchy, build_hierarchy
 from .reference import as_pyamg

@@ -2,18 +2,18 @@
 
 import numpy as np
 
+from ..core.model import Model
 from .allen_cahn import bulk_bound
-from .model import Model
 
 
 def warnings(scenario, history):
     """One-line warnings about a finished run from its history (a dict of arrays).
 
     The only one so far: with the paper's coupling, the pressure fell below
-    :attr:`~phasetumour.allen_cahn.AllenCahn.bulk_bound` where phi = 1, so from then on
+    :attr:`~phasetumour.diffuse.allen_cahn.AllenCahn.bulk_bound` where phi = 1, so from then on
     phi left 1 inside the tissue and the run no longer approximates the model.
     """
-    if scenario.solver != "phase-field" or "u_min" not in history:
+    if "u_min" not in history:
         return []
     model, pf = Model(**scenario.model), scenario.phase_field
     bound = bulk_bound(model.alpha, model.b, pf.epsilon, pf.coupling)

@@ -9,8 +9,8 @@ of that patch.
 import contourpy
 import numpy as np
 
-from .errors import SimulationError
-from .grid.morton import morton_key
+from ..core.errors import SimulationError
+from ..grid.morton import morton_key
 
 
 def _patch(grid, phi):

@@ -1,12 +1,12 @@
 r"""Compiled kernels on raw arrays (CSR stencil of a quadtree, cell values).
 
-Each kernel has a readable reference in :mod:`phasetumour.operators`; the tests check
+Each kernel has a readable reference in :mod:`phasetumour.diffuse.operators`; the tests check
 the two agree. Kernels work in place and take no Python objects, so numba caches them.
 """
 
 import numpy as np
 
-from .jit import jit
+from ..core.jit import jit
 
 
 @jit
@@ -143,7 +143,7 @@ def dilate(indptr, indices, mask, out):
 
 @jit
 def diffuse_measures(phi, area, epsilon, u):
-    r"""One pass of :func:`phasetumour.phasefield.measures` and the least pressure in the
+    r"""One pass of :func:`phasetumour.diffuse.phasefield.measures` and the least pressure in the
     bulk: :math:`\int\zeta(\varphi)`, :math:`\int\delta(\varphi)` and
     :math:`\min\{u_i : \varphi_i \ge 1\}` (NaN if no cell has :math:`\varphi = 1`)."""
     omega = 0.0

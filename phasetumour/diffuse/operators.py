@@ -1,6 +1,6 @@
 r"""Readable numpy/scipy references of the discrete operators.
 
-These build the same matrices as :mod:`phasetumour.kernels` from the face list with
+These build the same matrices as :mod:`phasetumour.diffuse.kernels` from the face list with
 scipy.sparse; they are used by the tests and by diagnostics, not in the time loop.
 """
 
@@ -36,7 +36,7 @@ def curvature_weight(phi, epsilon, consistent):
 
 def pressure_system(grid, phi, kappa, Q, alpha, beta, epsilon, consistent=False):
     """Matrix and right-hand side of the pressure problem (reference of
-    :func:`phasetumour.kernels.assemble_pressure`)."""
+    :func:`phasetumour.diffuse.kernels.assemble_pressure`)."""
     d = delta(phi, epsilon)
     z = zeta(phi)
     A = stiffness(grid, z) + sp.diags(grid.area * d / alpha)

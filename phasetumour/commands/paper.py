@@ -33,10 +33,11 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import SimulationError, UserError
-from .io import unreadable
-from .scenario import ScenarioError, load_scenario, simulation_text
-from .simulation import execute, prepare
+from ..core.errors import SimulationError, UserError
+from ..core.runfile import unreadable
+from ..core.solvers import get
+from ..scenario import ScenarioError, load_scenario, simulation_text
+from ..simulation import execute, prepare
 
 QUICK_T_END = 1.0
 
@@ -51,42 +52,19 @@ class PaperRun:
     reason: str = ""
     seconds: float = 0.0
     steps: int = 0
-    warnings: list = field(default_factory=list)  # from phasetumour.diagnostics
+    warnings: list = field(default_factory=list)  # from phasetumour.diffuse.diagnostics
 
 
 def quick_overrides(scenario, solver):
-    """The ``--set`` overrides of ``--quick`` for one scenario and solver (module table)."""
+    """The ``--set`` overrides of ``--quick`` for one scenario and solver: the output
+    schedule here, the solver's own table from its registration."""
     t_end = min(scenario.output.t_end, QUICK_T_END)
     # t_end / 5 is a whole number of steps for both solvers' quick dt in every paper
     # scenario (tests/test_paper.py checks it), so their snapshots share times
     # the paper's figure times lie past the quick t_end: spread the panels instead
     out = [f"output.t_end={t_end!r}", f"output.snapshot_every={t_end / 5!r}",
            "figure_times=[]"]
-    if solver == "phase-field":
-        pf = scenario.phase_field
-        # A coarser interface, but not wider than alpha / 2: the velocity u / alpha
-        # magnifies the diffuse-interface error in u (at alpha = 0.1, epsilon = 0.1 the
-        # ellipse-a0.1-b0.1 run had 2.8 times the parametric area at t = 1).
-        eps = max(pf.epsilon, min(0.1, scenario.model["alpha"] / 2))
-        b = scenario.model["beta"] + scenario.model["gamma"]
-        # dt <= alpha eps / 5: with alpha = 0.1, eps = 0.05 a step of 2e-3 made the
-        # radius of radial-a0.1-b0.1 oscillate from step to step, 1e-3 did not.
-        if pf.dt == "auto":
-            dt = "auto"  # the stepper keeps to both bounds itself
-        else:
-            dt = min(max(pf.dt, 2e-3), scenario.model["alpha"] * eps / 5)
-            if b > 0:
-                dt = min(dt, 0.25 * eps**2 / b)
-        out += [f"phase_field.epsilon={eps!r}", f"phase_field.h_fine={eps / 3!r}",
-                f"phase_field.h_interior={max(pf.h_interior, 0.125)!r}",
-                f"phase_field.h_coarse={max(pf.h_coarse, 0.5)!r}",
-                f"phase_field.dt={dt if dt == 'auto' else repr(dt)}"]
-    else:
-        p = scenario.parametric
-        out += [f"parametric.dt={min(max(p.dt, 5e-3), 10 * p.dt)!r}",
-                f"parametric.vertices={max(p.vertices // 2, min(p.vertices, 96))}",
-                f"parametric.h_bulk={min(max(p.h_bulk, 0.1), 2 * p.h_bulk)!r}"]
-    return out
+    return out + get(solver).quick_overrides(scenario)
 
 
 def collect(directory, only=None):
@@ -234,7 +212,7 @@ def estimate(runs, steps=10, log=print):
     Returns rows ``(PaperRun, seconds per step, steps to t_end, estimated seconds)``. The
     estimate holds for the initial shape: a tissue that grows costs more per step later.
     """
-    from .timeloop import run
+    from ..core.timeloop import run
 
     rows = []
     for item in runs:
@@ -258,13 +236,13 @@ def estimate(runs, steps=10, log=print):
 
 def main(args, runs_directory):
     """The ``paper`` command: run, draw, index. Returns the exit status."""
-    from .graphics.gallery import draw_gallery
+    from ..graphics.gallery import draw_gallery
 
     if args.estimate:
         estimate(plan(collect(runs_directory, args.only), Path(args.out), args.quick))
         return 0
 
-    from .outputs import output_directory
+    from ..core.outputs import output_directory
 
     planned = plan(collect(runs_directory, args.only), Path(args.out), args.quick)
     if args.draw_only:

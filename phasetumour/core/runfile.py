@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import h5py
 import numpy as np
 
-from . import __version__
+from .. import __version__
 from .errors import UserError
 
 
@@ -200,7 +200,7 @@ def read_run(path):
     ValueError
         When it is not a phasetumour run file (no scenario, no snapshots group).
     """
-    from .scenario import ScenarioError, loads_scenario
+    from ..scenario import ScenarioError, loads_scenario
 
     with h5py.File(path, "r") as f:
         if "scenario" not in f.attrs or "snapshots" not in f or "history" not in f:

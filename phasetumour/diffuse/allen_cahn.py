@@ -20,7 +20,7 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 
 import numpy as np
 
-from .errors import SimulationError
+from ..core.errors import SimulationError
 from .kernels import allen_cahn_inverse_diagonal, complementarity, dilate, projected_sor_rows
 
 
@@ -132,7 +132,7 @@ class AllenCahn:
         r"""Solve for :math:`\varphi^{n+1}` given :math:`\varphi^n` and :math:`u^n`.
 
         Only the cells that can move are swept: the band :math:`|\varphi^n| < 1` and its
-        neighbours. Then the complementarity residual (:func:`~phasetumour.kernels.complementarity`)
+        neighbours. Then the complementarity residual (:func:`~phasetumour.diffuse.kernels.complementarity`)
         is computed in every cell; cells where it exceeds ``tol`` (a bulk cell the
         forcing pushes off its obstacle, a front that moved by more than a cell) join
         the swept set with their neighbours, until it is below ``tol`` everywhere. The

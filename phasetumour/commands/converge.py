@@ -4,18 +4,18 @@ For each :math:`\varepsilon` the scenario is rerun with ``h_fine = epsilon / h_p
 ``buffer = 4 h_fine`` and ``dt`` kept at most half of :math:`\varepsilon^2/b`, once per
 coupling. The error is the relative radius error at ``t_end`` against the exact circle
 (radial scenarios) or, for any other shape, the mean relative mass-balance residual
-:math:`\overline{|r|}/\overline{|F|}` over the run (see :mod:`phasetumour.trackers`). The
+:math:`\overline{|r|}/\overline{|F|}` over the run (see :mod:`phasetumour.core.trackers`). The
 order is the slope of a least-squares line through :math:`(\log\varepsilon, \log e)`.
 """
 
 import numpy as np
 
-from .errors import SimulationError
-from .model import Model, radial_radius
-from .scenario import load_scenario
-from .simulation import prepare
-from .timeloop import run
-from .trackers import MemoryTracker, ProgressTracker
+from ..core.errors import SimulationError
+from ..core.model import Model, radial_radius
+from ..core.timeloop import run
+from ..core.trackers import MemoryTracker, ProgressTracker
+from ..scenario import load_scenario
+from ..simulation import prepare
 
 
 def settings(scenario, epsilon, h_per_epsilon):

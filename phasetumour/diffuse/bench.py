@@ -24,14 +24,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import SimulationError
-from .model import Model, radial_radius
-from .scenario import load_scenario
-from .simulation import prepare
-from .timeloop import run
-from .trackers import ProgressTracker
+from ..core.errors import SimulationError
+from ..core.model import Model, radial_radius
+from ..core.paths import SHIPPED_RUNS
+from ..core.timeloop import run
+from ..core.trackers import ProgressTracker
+from ..scenario import load_scenario
+from ..simulation import prepare
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+RUNS = SHIPPED_RUNS
 SCENARIO = RUNS / "radial-a1-b0.1.toml"
 PARTS = ("pressure_setup", "pressure_solve", "allen_cahn", "regrid", "diagnostics")
 # (scenario, time the stretch starts, time it ends, overrides): the work units on the

@@ -1,16 +1,16 @@
 r"""Compiled kernels of the tree multigrid: Galerkin refresh, V-cycle and PCG.
 
-They run on the flattened arrays of a :class:`~phasetumour.multigrid.hierarchy.TreeHierarchy`
+They run on the flattened arrays of a :class:`~phasetumour.diffuse.multigrid.hierarchy.TreeHierarchy`
 (``sizes``, ``cell_offset``, ``nnz_offset``, ``indptr``, ``indices``, ``aggregate``,
 ``entry_map``, ``order``), the stored values of every level in one array ``data`` (level 0 first,
 the fine matrix) and one ``active`` flag per cell of every level. Inactive rows are the
 identity with zero right-hand side and are skipped. The reference of the V-cycle is
-pyamg's own cycle on the same levels (:func:`phasetumour.multigrid.reference.as_pyamg`).
+pyamg's own cycle on the same levels (:func:`phasetumour.diffuse.multigrid.reference.as_pyamg`).
 """
 
 import numpy as np
 
-from ..jit import jit
+from ...core.jit import jit
 
 
 @jit
