@@ -57,9 +57,9 @@ def cmd_run(args):
     except OSError as exc:
         raise UserError(f"{path}: cannot write ({exc})") from None
     last = job.stepper.diagnostics(state)
-    size = (f"{int(last['cells'])} cells" if "cells" in last
-            else f"{int(last['vertices'])} vertices")
-    print(f"{path}: {reason} at t = {state.t:g} after {state.step} steps, {size}, "
+    # the size of the discretisation, in whatever the solver counts
+    size = "".join(f"{int(last[key])} {key}, " for key in ("cells", "vertices") if key in last)
+    print(f"{path}: {reason} at t = {state.t:g} after {state.step} steps, {size}"
           f"radius {last['radius']:.6g}")
     _warn(scenario, read_history(path))
     if reason == "interrupted":
