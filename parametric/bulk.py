@@ -1,6 +1,6 @@
 r"""Cut-cell finite-volume solve of a Poisson problem with Robin data on a polygon.
 
-The problem (DESIGN.md §3, with :math:`g = Q - \beta\kappa` in the tissue model) is
+The problem (docs/design.md §6.5, with :math:`g = Q - \beta\kappa` in the tissue model) is
 
 .. math::
     \Delta u = f \quad \text{in } \Omega, \qquad

@@ -4,7 +4,7 @@ A polygon is an ``(N, 2)`` float array ``X`` of vertices :math:`X_0, \dots, X_{N
 counter-clockwise, **without** a repeated last vertex; indices are periodic. Edge
 :math:`\sigma_j` runs from :math:`X_j` to :math:`X_{j+1}`.
 
-Conventions (DESIGN.md §1): :math:`\nu` is the outward unit normal, which for a
+Conventions (docs/design.md §1.2): :math:`\nu` is the outward unit normal, which for a
 counter-clockwise polygon is the edge tangent turned clockwise,
 :math:`\nu_j = (\sigma_{j,y}, -\sigma_{j,x}) / |\sigma_j|`, and the curvature is
 :math:`\kappa = -1/R` on a circle of radius :math:`R` (negative where the curve is convex

@@ -1,4 +1,5 @@
-r"""Front update of the parametric scheme (``equation_ParametricFEM_v_f2``, DESIGN.md §3).
+r"""Front update of the parametric scheme (``equation_ParametricFEM_v_f2``,
+docs/design.md §6.2).
 
 The mass-lumped Dziuk step moves the polygon :math:`X^n \to X^{n+1}` under
 :math:`V = u/\alpha + b\kappa`, :math:`b = \beta + \gamma`, with the curvature term implicit

@@ -1,5 +1,5 @@
-r"""One time step of the front-tracking scheme (DESIGN.md §3, ``equation_ParametricFEM_u_f2``,
-``equation_ParametricFEM_v_f2``).
+r"""One time step of the front-tracking scheme (docs/design.md §6,
+``equation_ParametricFEM_u_f2``, ``equation_ParametricFEM_v_f2``).
 
 The state after every step is consistent: ``u`` is the pressure of the current polygon
 and curvature data. A step is

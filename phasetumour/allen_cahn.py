@@ -12,7 +12,7 @@ and :math:`\ge 0` where :math:`\varphi^{n+1} = -1` (``equation_phase_FEM_v`` wit
 the same residual.
 
 Two couplings of the pressure into the interface are available. ``"paper"`` uses the
-forcing :math:`f = \pi u^n/(4\alpha)` above. ``"consistent"`` (DESIGN.md §2) uses
+forcing :math:`f = \pi u^n/(4\alpha)` above. ``"consistent"`` (docs/design.md §3.6) uses
 :math:`f = \sqrt{1-(\varphi^n)^2}\,u^n/\alpha`, for which the profile
 :math:`\sin(d/\varepsilon)` is an exact travelling wave of the velocity law, and the
 extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile.

@@ -64,7 +64,7 @@ class PressureSolver:
         CG iterations after which the solve counts as failed.
     consistent : bool
         Weight the curvature with the consistent :math:`2\\sqrt{1-\\varphi^2}/(\\pi\\varepsilon)`
-        instead of :math:`\\delta(\\varphi)` (DESIGN.md section 2).
+        instead of :math:`\\delta(\\varphi)` (docs/design.md section 3.6).
     """
 
     def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, step_tol=0.1, maxiter=500,

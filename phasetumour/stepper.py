@@ -1,4 +1,4 @@
-r"""One time step of the phase-field scheme on an adaptive quadtree (DESIGN.md §2).
+r"""One time step of the phase-field scheme on an adaptive quadtree (docs/design.md §3).
 
 The state after every step is consistent: :math:`u` is the pressure of the current
 :math:`\varphi` and :math:`\tilde\kappa`. A step is

@@ -1,4 +1,4 @@
-"""The two curvature couplings against exact facts (DESIGN.md §2).
+"""The two curvature couplings against exact facts (docs/design.md §3.6).
 
 The paper's coupling misses the radial solution by several per cent when beta = O(1);
 the consistent one must not, and it must conserve mass to the sharp-interface balance.

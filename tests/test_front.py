@@ -1,4 +1,4 @@
-"""Front-tracking geometry, the Dziuk front step and vertex spacing (DESIGN.md §3)."""
+"""Front-tracking geometry, the Dziuk front step and vertex spacing (docs/design.md §6)."""
 
 import numpy as np
 import pytest

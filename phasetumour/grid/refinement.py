@@ -1,4 +1,4 @@
-r"""Where the grid must be fine: the refinement rules of DESIGN.md §2.
+r"""Where the grid must be fine: the refinement rules of docs/design.md §4.3.
 
 Three target sizes: ``h_fine`` on the diffuse interface :math:`|\varphi| < 1` widened by a
 buffer band, ``h_interior`` where :math:`\varphi = 1` and ``h_coarse`` where

@@ -21,7 +21,7 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class PhaseFieldConfig:
-    """Discretisation of the diffuse-interface scheme (DESIGN.md section 2).
+    """Discretisation of the diffuse-interface scheme (docs/design.md section 3).
 
     Attributes
     ----------
@@ -48,7 +48,7 @@ class PhaseFieldConfig:
         Complementarity residual at which the Allen-Cahn solve stops.
     coupling : str
         How pressure and curvature enter the diffuse interface: ``"paper"`` (the paper's
-        scheme) or ``"consistent"`` (DESIGN.md section 2, the default).
+        scheme) or ``"consistent"`` (docs/design.md section 3.6, the default).
     """
 
     epsilon: float
@@ -67,7 +67,7 @@ class PhaseFieldConfig:
 
 @dataclass(frozen=True)
 class ParametricConfig:
-    """Discretisation of the front-tracking scheme (DESIGN.md section 3).
+    """Discretisation of the front-tracking scheme (docs/design.md section 6).
 
     Attributes
     ----------

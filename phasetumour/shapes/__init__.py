@@ -1,6 +1,6 @@
 r"""Initial shapes :math:`\Gamma(0)`: signed distance, closest-point curvature, polygons.
 
-Conventions (DESIGN.md §1): the signed distance :math:`d` is **positive inside**, and the
+Conventions (docs/design.md §1.2): the signed distance :math:`d` is **positive inside**, and the
 curvature is :math:`\kappa = -1/R` on a circle of radius :math:`R`, i.e. negative where
 the curve is convex as seen from inside. For a counter-clockwise parametrisation
 :math:`X(t)`
