@@ -8,7 +8,7 @@ from phasetumour.scenario.schema import Field
 
 @dataclass(frozen=True)
 class ParametricConfig:
-    """Discretisation of the front-tracking scheme (DESIGN.md section 3).
+    """Discretisation of the front-tracking scheme (docs/design.md section 6).
 
     Attributes
     ----------

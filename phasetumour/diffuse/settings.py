@@ -15,7 +15,7 @@ COUPLINGS = ("consistent", "paper")
 
 @dataclass(frozen=True)
 class PhaseFieldConfig:
-    """Discretisation of the diffuse-interface scheme (DESIGN.md section 2).
+    """Discretisation of the diffuse-interface scheme (docs/design.md section 3).
 
     Attributes
     ----------
@@ -42,7 +42,7 @@ class PhaseFieldConfig:
         Complementarity residual at which the Allen-Cahn solve stops.
     coupling : str
         How pressure and curvature enter the diffuse interface: ``"paper"`` (the paper's
-        scheme) or ``"consistent"`` (DESIGN.md section 2, the default).
+        scheme) or ``"consistent"`` (docs/design.md section 3.6, the default).
     """
 
     epsilon: float

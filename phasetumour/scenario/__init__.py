@@ -15,7 +15,8 @@ phase-field discretisation and the output schedule::
                    and that shape's parameters
     [phase_field]  epsilon, dt, box, h_fine, h_interior, h_coarse  (required only for
                    solver = "phase-field"),
-                   buffer, pressure_tol, ac_tol, coupling (optional)
+                   buffer, dt_tol, pressure_tol, pressure_step_tol, ac_tol,
+                   coupling (optional)
     [output]       t_end, snapshot_every
     [parametric]   dt, vertices, h_bulk      (required only for solver = "parametric")
 
