@@ -5,6 +5,7 @@ images, have the size their figures ask for), plus their refusals."""
 import shutil
 from pathlib import Path
 
+import contourpy
 import numpy as np
 import pytest
 from PIL import Image
@@ -47,9 +48,11 @@ def test_levels_hold_every_leaf_once_and_contours_match_the_live_grid():
     assert np.allclose(np.sort(np.concatenate([lv_.values[np.isfinite(lv_.values)]
                                                for lv_ in lv])), np.sort(phi))
     ours = fields.zero_level_set(grid.x, grid.y, grid.h, phi, box)
-    live = zero_contours(grid, phi)
-    assert len(ours) == len(live) == 1
-    assert np.allclose(ours[0], live[0], atol=1e-12)
+    # traced on the band's window: the same line as on the whole finest raster of D
+    whole = contourpy.contour_generator(*fields.finest_raster(grid.x, grid.y, grid.h,
+                                                              phi, box)).lines(0.0)
+    assert len(ours) == len(whole) == len(zero_contours(grid, phi)) == 1
+    assert np.allclose(ours[0], whole[0], atol=1e-12)
     r = np.hypot(ours[0][:, 0], ours[0][:, 1])
     assert np.abs(r - 1.5).max() < 0.05 * 0.15
 

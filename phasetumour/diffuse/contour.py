@@ -1,34 +1,24 @@
 r"""The zero level set of :math:`\varphi` on a quadtree, and its total curvature.
 
-Every cell of the diffuse interface is a finest cell, so the band maps onto a patch of
-the uniform finest lattice; cells of the patch outside the band take the value of the
-leaf that covers them (there :math:`\varphi = \pm 1`). contourpy traces the zero contour
-of that patch.
+The contour is traced by :func:`phasetumour.grid.raster.zero_level_set`, on the window
+of the finest lattice around the band. The total curvature from its turning is the
+reference of :mod:`.topology`, which the stepper uses.
 """
 
 import contourpy
 import numpy as np
 
 from ..core.errors import SimulationError
-from ..grid.morton import morton_key
+from ..grid.raster import band_window, finest_raster, zero_level_set
 
 
 def _patch(grid, phi):
-    band = np.abs(phi) < 1.0
-    if not band.any():
-        return None
-    level = grid.max_level
-    if np.any(grid.level[band] != level):
+    """The band's window of the finest lattice as ``(x, y, z)``, or ``None``."""
+    if np.any(grid.level[np.abs(phi) < 1.0] != grid.max_level):
         raise SimulationError("the diffuse interface has left the finest cells")
-    n = 1 << level
-    i0, i1 = max(grid.i[band].min() - 2, 0), min(grid.i[band].max() + 3, n)
-    j0, j1 = max(grid.j[band].min() - 2, 0), min(grid.j[band].max() + 3, n)
-    ii, jj = np.meshgrid(np.arange(i0, i1), np.arange(j0, j1))
-    leaf = np.searchsorted(grid.morton, morton_key(ii, jj), side="right") - 1
-    h = 2.0 * grid.box / n
-    x = -grid.box + (np.arange(i0, i1) + 0.5) * h
-    y = -grid.box + (np.arange(j0, j1) + 0.5) * h
-    return x, y, phi[leaf]
+    window = band_window(grid.x, grid.y, grid.h, phi, grid.box)
+    return None if window is None else finest_raster(grid.x, grid.y, grid.h, phi, grid.box,
+                                                     window)
 
 
 def _sample(x, y, z, point):
@@ -42,11 +32,8 @@ def _sample(x, y, z, point):
 def zero_contours(grid, phi):
     """Lines of :math:`\\varphi = 0` as a list of (n, 2) arrays (closed lines repeat their
     first point)."""
-    patch = _patch(grid, phi)
-    if patch is None:
-        return []
-    x, y, z = patch
-    return list(contourpy.contour_generator(x, y, z).lines(0.0))
+    _patch(grid, phi)  # the check that the band is on the finest cells
+    return zero_level_set(grid.x, grid.y, grid.h, phi, grid.box)
 
 
 def total_curvature(grid, phi):

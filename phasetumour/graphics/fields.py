@@ -5,15 +5,16 @@ A phase-field snapshot holds the quadtree leaves as centres ``x``, ``y`` and siz
 level becomes an image of its own resolution with NaN where its cells are absent; drawn
 on top of each other the images show every leaf as its own square, with no resampling.
 For contours the leaves are copied onto the finest lattice (a coarse leaf fills the fine
-cells it covers), exactly as :mod:`phasetumour.diffuse.contour` does on the live grid.
+cells it covers) by :mod:`phasetumour.grid.raster`, the one tracer of the zero level set.
 
 Nothing here imports matplotlib.
 """
 
 from dataclasses import dataclass
 
-import contourpy
 import numpy as np
+
+from ..grid.raster import finest_raster, lattice_index, zero_level_set
 
 __all__ = ["Level", "levels", "finest_raster", "zero_level_set", "uniform_raster"]
 
@@ -29,10 +30,6 @@ class Level:
     extent: tuple
 
 
-def _lattice_index(x, y, h, x0, y0):
-    return (np.floor((x - x0) / h).astype(np.int64), np.floor((y - y0) / h).astype(np.int64))
-
-
 def levels(x, y, h, values, box):
     """One :class:`Level` per distinct cell size of a quadtree snapshot, coarsest first."""
     x, y, h, values = (np.asarray(a, dtype=float) for a in (x, y, h, values))
@@ -41,35 +38,10 @@ def levels(x, y, h, values, box):
         sel = np.isclose(h, size, rtol=1e-9, atol=0.0)
         n = int(round(2 * box / size))
         image = np.full((n, n), np.nan)
-        i, j = _lattice_index(x[sel], y[sel], size, -box, -box)
+        i, j = lattice_index(x[sel], y[sel], size, -box, -box)
         image[j, i] = values[sel]
         out.append(Level(float(size), image, (-box, box, -box, box)))
     return out
-
-
-def finest_raster(x, y, h, values, box):
-    """The snapshot on the finest lattice of ``D``: centres ``xc``, ``yc`` and ``z[j, i]``."""
-    x, y, h, values = (np.asarray(a, dtype=float) for a in (x, y, h, values))
-    fine = h.min()
-    n = int(round(2 * box / fine))
-    z = np.full((n, n), np.nan)  # stays NaN only where the leaves do not tile D
-    for size in np.unique(h):
-        sel = np.isclose(h, size, rtol=1e-9, atol=0.0)
-        ratio = int(round(size / fine))
-        i, j = _lattice_index(x[sel], y[sel], size, -box, -box)
-        # a leaf of `ratio` x `ratio` fine cells, written as one block per offset
-        for di in range(ratio):
-            for dj in range(ratio):
-                z[j * ratio + dj, i * ratio + di] = values[sel]
-    centres = -box + (np.arange(n) + 0.5) * fine
-    return centres, centres.copy(), z
-
-
-def zero_level_set(x, y, h, phi, box):
-    """The lines of :math:`\\varphi = 0` of a phase-field snapshot, as a list of (n, 2)
-    arrays; a closed line repeats its first point."""
-    xc, yc, z = finest_raster(x, y, h, phi, box)
-    return list(contourpy.contour_generator(xc, yc, z).lines(0.0))
 
 
 def uniform_raster(x, y, h, values):
@@ -78,7 +50,7 @@ def uniform_raster(x, y, h, values):
     x, y, values = (np.asarray(a, dtype=float) for a in (x, y, values))
     h = float(np.asarray(h).flat[0])
     x0, y0 = x.min() - h / 2, y.min() - h / 2
-    i, j = _lattice_index(x, y, h, x0, y0)
+    i, j = lattice_index(x, y, h, x0, y0)
     image = np.full((j.max() + 1, i.max() + 1), np.nan)
     image[j, i] = values
     return Level(h, image, (x0, x0 + image.shape[1] * h, y0, y0 + image.shape[0] * h))
