@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from phasetumour.diffuse.allen_cahn import AllenCahn
+from phasetumour.diffuse.couplings import COUPLINGS
 from phasetumour.diffuse.operators import allen_cahn_residual, pressure_system, projected_jacobi
-from phasetumour.diffuse.phasefield import initial_phi
+from phasetumour.diffuse.phasefield import delta, initial_phi
 from phasetumour.diffuse.pressure import PressureSolver
 from phasetumour.grid.refinement import Levels, grid_for_shape
 
@@ -23,13 +24,14 @@ def setting():
     return grid, phi, kappa
 
 
-@pytest.mark.parametrize("consistent", [False, True])
-def test_pressure_assembly_matches_reference(setting, consistent):
+@pytest.mark.parametrize("coupling", ["paper", "consistent"])
+def test_pressure_assembly_matches_reference(setting, coupling):
     grid, phi, kappa = setting
-    solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, consistent=consistent)
+    solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, coupling=coupling)
     solver.set_grid(grid)
     A, b = solver.assemble(phi, kappa)
-    A_ref, b_ref = pressure_system(grid, phi, kappa, 1.2, 0.7, 0.3, EPS, consistent)
+    w = COUPLINGS[coupling].curvature_weight(phi, EPS)
+    A_ref, b_ref = pressure_system(grid, phi, kappa, w, 1.2, 0.7, 0.3, EPS)
     assert abs(A - A_ref).max() < 1e-14
     assert np.abs(b - b_ref).max() < 1e-15
     assert abs(A - A.T).max() == 0.0
@@ -40,7 +42,7 @@ def test_pressure_solve_reaches_its_tolerance(setting):
     solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, tol=1e-10)
     solver.set_grid(grid)
     u, info = solver.solve(phi, kappa)
-    A, b = pressure_system(grid, phi, kappa, 1.2, 0.7, 0.3, EPS)
+    A, b = pressure_system(grid, phi, kappa, delta(phi, EPS), 1.2, 0.7, 0.3, EPS)
     outside = phi <= -1
     u_full = np.linalg.solve(A.toarray(), b)
     assert np.abs(u - np.where(outside, 0.0, u_full)).max() < 1e-7

@@ -21,6 +21,7 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 import numpy as np
 
 from ..core.errors import SimulationError
+from .couplings import coupling as get_coupling
 from .kernels import allen_cahn_inverse_diagonal, complementarity, dilate, projected_sor_rows
 
 
@@ -51,11 +52,6 @@ def check_time_step(dt, epsilon, b):
             "monotone only when dt < epsilon^2/b")
 
 
-def bulk_bound(alpha, b, epsilon, coupling):
-    """:attr:`AllenCahn.bulk_bound` for these parameters."""
-    return -4.0 * alpha * b / (np.pi * epsilon) if coupling == "paper" else -np.inf
-
-
 class AllenCahn:
     r"""Projected SOR solver of the Allen-Cahn VI on a quadtree.
 
@@ -80,9 +76,7 @@ class AllenCahn:
     def __init__(self, epsilon, b, alpha, dt, omega=None, tol=1e-9, maxiter=20000,
                  coupling="paper"):
         check_time_step(dt, epsilon, b)
-        if coupling not in ("paper", "consistent"):
-            raise ValueError(f"coupling must be 'paper' or 'consistent', got {coupling!r}")
-        self.coupling = coupling
+        self.coupling = get_coupling(coupling)
         if omega is not None and not 0.0 < omega < 2.0:
             raise ValueError(f"omega must lie in (0, 2), got {omega}")
         self.epsilon, self.b, self.alpha, self.dt = float(epsilon), float(b), float(alpha), float(dt)
@@ -98,8 +92,8 @@ class AllenCahn:
         if self.omega is not None:
             return float(self.omega)
         dt = self.dt if dt is None else dt
-        coupling = 4.0 * self.b * self.epsilon / h**2
-        rho = coupling / (self.epsilon / dt - self.b / self.epsilon + coupling)
+        stiffness = 4.0 * self.b * self.epsilon / h**2
+        rho = stiffness / (self.epsilon / dt - self.b / self.epsilon + stiffness)
         return 2.0 / (1.0 + np.sqrt(1.0 - rho**2))
 
     @property
@@ -119,14 +113,11 @@ class AllenCahn:
         and the diffuse-domain pressure with it. The consistent forcing vanishes at
         :math:`\varphi = \pm 1`, so it has no such bound (``-inf``).
         """
-        return bulk_bound(self.alpha, self.b, self.epsilon, self.coupling)
+        return self.coupling.bulk_bound(self.alpha, self.b, self.epsilon)
 
     def forcing(self, u, phi_old):
-        """The pressure term: :math:`\\pi u/(4\\alpha)` (paper) or
-        :math:`\\sqrt{1-(\\varphi^n)^2}\\,u/\\alpha` (consistent)."""
-        if self.coupling == "paper":
-            return np.pi / (4.0 * self.alpha) * u
-        return np.sqrt(np.clip(1.0 - phi_old * phi_old, 0.0, None)) * u / self.alpha
+        """The pressure term of the coupling (:mod:`.couplings`)."""
+        return self.coupling.forcing(u, phi_old, self.alpha)
 
     def step(self, grid, phi_old, u, dt=None):
         r"""Solve for :math:`\varphi^{n+1}` given :math:`\varphi^n` and :math:`u^n`.
@@ -217,7 +208,5 @@ class AllenCahn:
 
     def initial_curvature(self, kappa, phi):
         """:math:`\\tilde\\kappa^0` from the curvature at the closest point of
-        :math:`\\Gamma(0)`: as it is (paper) or times :math:`\\sqrt{1-\\varphi_0^2}`."""
-        if self.coupling == "paper":
-            return kappa
-        return kappa * np.sqrt(np.clip(1.0 - phi * phi, 0.0, None))
+        :math:`\\Gamma(0)`, as the coupling extends it (:mod:`.couplings`)."""
+        return self.coupling.initial_curvature(kappa, phi)

@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..core.model import Model
-from .allen_cahn import bulk_bound
+from .couplings import coupling
 
 
 def warnings(scenario, history):
@@ -16,7 +16,7 @@ def warnings(scenario, history):
     if "u_min" not in history:
         return []
     model, pf = Model(**scenario.model), scenario.phase_field
-    bound = bulk_bound(model.alpha, model.b, pf.epsilon, pf.coupling)
+    bound = coupling(pf.coupling).bulk_bound(model.alpha, model.b, pf.epsilon)
     below = np.flatnonzero(history["u_min"] < bound)
     if below.size == 0:
         return []

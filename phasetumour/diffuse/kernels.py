@@ -10,8 +10,8 @@ from ..core.jit import jit
 
 
 @jit
-def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, Q, alpha, beta,
-                      epsilon, consistent, data, rhs):
+def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
+                      epsilon, data, rhs):
     r"""Fill the diffuse-domain Robin matrix and right-hand side (``equation_phase_FEM_u``).
 
     Row :math:`i` of the finite-volume form of
@@ -21,10 +21,9 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, Q, alpha,
         \sum_f \zeta_f \frac{\ell_f}{d_f}(u_i - u_j) + |C_i|\frac{\delta_i}{\alpha} u_i
         = |C_i|\left(\delta_i Q - \beta w_i\tilde\kappa_i - \zeta_i\right),
 
-    with :math:`\zeta_f` the mean of the two cells and the curvature weight
-    :math:`w = \delta(\varphi)` (the paper) or, if ``consistent``,
-    :math:`w = \frac{2}{\pi\varepsilon}\sqrt{1-\varphi^2}`, which integrates the
-    extension :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` to exactly :math:`\kappa`. A row that is identically zero (the
+    with :math:`\zeta_f` the mean of the two cells and the curvature weight ``w`` given
+    per cell by the coupling (:mod:`phasetumour.diffuse.couplings`). A row that is
+    identically zero (the
     cell and all its neighbours have :math:`\varphi = -1`) becomes the identity with a
     zero right-hand side, so the pattern never changes and the matrix stays SPD.
     """
@@ -41,11 +40,10 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, Q, alpha,
             data[k] = -c
             total += c
         d = c_delta * (1.0 - phi[i] * phi[i])
-        w = c_delta * np.sqrt(max(1.0 - phi[i] * phi[i], 0.0)) if consistent else d
         total += area[i] * d / alpha
         if total > 0.0:
             data[diag[i]] = total
-            rhs[i] = area[i] * (d * Q - beta * w * kappa[i] - zi)
+            rhs[i] = area[i] * (d * Q - beta * w[i] * kappa[i] - zi)
         else:
             data[diag[i]] = 1.0
             rhs[i] = 0.0

@@ -26,21 +26,13 @@ def stiffness(grid, coefficient=None):
     return (off - sp.diags(np.asarray(off.sum(axis=1)).ravel())).tocsr()
 
 
-def curvature_weight(phi, epsilon, consistent):
-    """Weight of the curvature in the Robin data: delta(phi), or the consistent
-    2 sqrt(1 - phi^2) / (pi epsilon)."""
-    if consistent:
-        return 2.0 * np.sqrt(np.clip(1.0 - phi * phi, 0.0, None)) / (np.pi * epsilon)
-    return delta(phi, epsilon)
-
-
-def pressure_system(grid, phi, kappa, Q, alpha, beta, epsilon, consistent=False):
-    """Matrix and right-hand side of the pressure problem (reference of
-    :func:`phasetumour.diffuse.kernels.assemble_pressure`)."""
+def pressure_system(grid, phi, kappa, w, Q, alpha, beta, epsilon):
+    """Matrix and right-hand side of the pressure problem, with the curvature weight
+    ``w`` per cell (reference of :func:`phasetumour.diffuse.kernels.assemble_pressure`)."""
     d = delta(phi, epsilon)
     z = zeta(phi)
     A = stiffness(grid, z) + sp.diags(grid.area * d / alpha)
-    rhs = grid.area * (d * Q - beta * curvature_weight(phi, epsilon, consistent) * kappa - z)
+    rhs = grid.area * (d * Q - beta * w * kappa - z)
     empty = A.diagonal() <= 0.0
     A = A.tolil()
     A[np.flatnonzero(empty), np.flatnonzero(empty)] = 1.0

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..core.errors import SimulationError
+from .couplings import coupling as get_coupling
 from .kernels import assemble_pressure
 from .multigrid import Multigrid
 
@@ -62,15 +63,14 @@ class PressureSolver:
         Fraction of the warm start's residual a later solve on the same grid leaves.
     maxiter : int
         CG iterations after which the solve counts as failed.
-    consistent : bool
-        Weight the curvature with the consistent :math:`2\\sqrt{1-\\varphi^2}/(\\pi\\varepsilon)`
-        instead of :math:`\\delta(\\varphi)` (docs/design.md section 3.6).
+    coupling : str or phasetumour.diffuse.couplings.Coupling
+        Gives the weight of the curvature in the Robin data.
     """
 
     def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, step_tol=0.1, maxiter=500,
-                 consistent=False):
+                 coupling="paper"):
         self.Q, self.alpha, self.beta, self.epsilon = float(Q), float(alpha), float(beta), float(epsilon)
-        self.consistent = bool(consistent)
+        self.coupling = get_coupling(coupling)
         self.tol, self.step_tol, self.maxiter = float(tol), float(step_tol), int(maxiter)
         self.grid = None
         self.rebuilds = 0
@@ -101,9 +101,10 @@ class PressureSolver:
     def assemble(self, phi, kappa):
         """Fill the matrix and right-hand side in place for the current fields."""
         st, g = self.grid.stencil, self.grid
-        assemble_pressure(st.indptr, st.indices, st.weight, st.diag, g.area, phi, kappa,
-                          self.Q, self.alpha, self.beta, self.epsilon, self.consistent,
-                          self.matrix.data, self.rhs)
+        w = self.coupling.curvature_weight(phi, self.epsilon)
+        assemble_pressure(st.indptr, st.indices, st.weight, st.diag, g.area, phi, kappa, w,
+                          self.Q, self.alpha, self.beta, self.epsilon, self.matrix.data,
+                          self.rhs)
         return self.matrix, self.rhs
 
     def solve(self, phi, kappa, u0=None):

@@ -68,7 +68,7 @@ class PhaseFieldStepper:
         self.pressure = PressureSolver(model.Q, model.alpha, model.beta, config.epsilon,
                                        tol=config.pressure_tol,
                                        step_tol=config.pressure_step_tol,
-                                       consistent=config.coupling == "consistent")
+                                       coupling=config.coupling)
         self.timings = dict.fromkeys(("pressure_setup", "pressure_solve", "allen_cahn",
                                       "regrid"), 0.0)
         self.regrids = 0

@@ -23,17 +23,16 @@ bounds is stable; the tolerance is what it costs in accuracy.
 
 from dataclasses import dataclass
 
+from .couplings import coupling as get_coupling
+
 MONOTONE_FRACTION = 0.5
-EXPLICIT_FRACTION = 0.3
 GROWTH, SHRINK, SAFETY = 1.5, 0.5, 0.9
 
 
 def step_bound(epsilon, b, alpha, coupling):
-    """The largest automatic step for these parameters."""
-    bound = MONOTONE_FRACTION * epsilon**2 / b
-    if coupling == "paper":
-        bound = min(bound, EXPLICIT_FRACTION * alpha * epsilon)
-    return bound
+    """The largest automatic step for these parameters and a coupling (or its name)."""
+    return min(MONOTONE_FRACTION * epsilon**2 / b,
+               get_coupling(coupling).explicit_step_bound(alpha, epsilon))
 
 
 @dataclass
