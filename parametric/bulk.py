@@ -24,13 +24,16 @@ extrapolated along the normal, :math:`u_\Gamma \approx u_C + d_p\,\partial_\nu u
 the Robin condition gives :math:`u_\Gamma = (u_C + d_p g_p)/(1 + d_p/\alpha)`. The source is
 integrated with its value at the centroid :math:`\bar x_C` of :math:`\Omega \cap C` (exact
 for linear :math:`f`). Negated, the balances are :math:`A u = b` with :math:`A` a symmetric
-M-matrix, positive definite through the Robin diagonal; it is solved by CG preconditioned
-with a Ruge-Stuben hierarchy (pyamg) on the symmetric Jacobi scaling
-:math:`D^{-1/2} A D^{-1/2}`, as in :mod:`phasetumour.diffuse.pressure`.
+M-matrix, positive definite through the Robin diagonal. It is written on the whole box of
+the grid, the cells outside the polygon decoupled, and solved by CG preconditioned with
+one V-cycle of the geometric multigrid of :mod:`parametric.multigrid` (linear
+interpolation, Galerkin coarse levels, no setup to keep), stopping as CG on the symmetric
+Jacobi scaling :math:`D^{-1/2} A D^{-1/2}` would at the relative residual ``tol``.
 
-Tiny cut cells are kept as unknowns: the Jacobi scaling makes their rows as well
-conditioned as any other (CG needs 9-18 iterations from 500 to 130k cells, fractions
-down to 1e-10 included), and the M-matrix structure makes each tiny cell's balance a
+Tiny cut cells are kept as unknowns: Gauss-Seidel, the smoother, treats their rows as
+well as any other (CG needs 12 iterations from 700 to 46k cells, fractions down to
+1e-10 included; a Ruge-Stuben hierarchy on the Jacobi-scaled system needed 9-18 from 500
+to 130k), and the M-matrix structure makes each tiny cell's balance a
 consistent weighted average of its neighbours and its boundary data. Merging each cell
 of fraction below 0.25 into the neighbour across its widest face was measured and
 rejected: the merged cell's fluxes to its other neighbours are no longer two-point
@@ -61,12 +64,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
-import pyamg
 import scipy.sparse as sp
-from scipy.sparse.linalg import cg
 
+from . import multigrid as mg
 from .curve import vertex_normals
 from .cutcell import CutCells, cut_cells
 
@@ -100,8 +103,8 @@ class BulkSolution:
     geometry : CutCells
         The cut-cell geometry the solve used.
     geometry_seconds, assembly_seconds, solve_seconds, reconstruction_seconds : float
-        Wall times of the cut-cell geometry, of the matrix assembly, of the AMG setup
-        and CG, and of the vertex and small-cell reconstruction.
+        Wall times of the cut-cell geometry, of the matrix assembly, of the coarse
+        levels and CG, and of the vertex and small-cell reconstruction.
     """
 
     vertex_u: np.ndarray
@@ -139,6 +142,23 @@ def _piece_offsets(geom, alpha):
     return np.maximum(d, -0.5 * alpha)
 
 
+def _diagonal_and_rhs(geom, alpha, g, f):
+    """Diagonal and right-hand side of the scheme, per kept cell."""
+    alpha = float(alpha)
+    if not alpha > 0:
+        raise ValueError(f"alpha must be positive, got {alpha}")
+    n = geom.n_cells
+    w = geom.piece_length / (alpha + _piece_offsets(geom, alpha))
+    diag = geom.apertures.sum(axis=1) + np.bincount(geom.piece_cell, w, n)
+    if callable(f):
+        fc = np.broadcast_to(np.asarray(f(geom.centroid[:, 0], geom.centroid[:, 1]), float), (n,))
+    else:
+        fc = float(f)
+    gp = geom.vertex_data_at_pieces(g)
+    b = np.bincount(geom.piece_cell, w * alpha * gp, n) - fc * geom.fraction * geom.h**2
+    return diag, b
+
+
 def assemble(geometry, alpha, g, f=1.0):
     r"""Matrix and right-hand side of the cut-cell scheme, :math:`A u = b`.
 
@@ -164,43 +184,53 @@ def assemble(geometry, alpha, g, f=1.0):
         Symmetric positive definite, ``n_cells`` square.
     b : ndarray
     """
-    alpha = float(alpha)
-    if not alpha > 0:
-        raise ValueError(f"alpha must be positive, got {alpha}")
     geom, n = geometry, geometry.n_cells
+    diag, b = _diagonal_and_rhs(geom, alpha, g, f)
     a, nb, ap = geom.faces()
-    w = geom.piece_length / (alpha + _piece_offsets(geom, alpha))
-    diag = np.bincount(a, ap, n) + np.bincount(nb, ap, n) + np.bincount(geom.piece_cell, w, n)
     rows = np.concatenate([a, nb, np.arange(n)])
     cols = np.concatenate([nb, a, np.arange(n)])
     A = sp.csr_matrix((np.concatenate([-ap, -ap, diag]), (rows, cols)), shape=(n, n))
-    if callable(f):
-        fc = np.broadcast_to(np.asarray(f(geom.centroid[:, 0], geom.centroid[:, 1]), float), (n,))
-    else:
-        fc = float(f)
-    gp = geom.vertex_data_at_pieces(g)
-    b = np.bincount(geom.piece_cell, w * alpha * gp, n) - fc * geom.fraction * geom.h**2
     return A, b
 
 
-def _solve_spd(A, b, tol, maxiter):
-    """CG on the Jacobi-scaled system with a Ruge-Stuben V-cycle preconditioner."""
-    s = 1.0 / np.sqrt(A.diagonal())
-    S = sp.diags(s)
-    As = (S @ A @ S).tocsr()
-    ml = pyamg.ruge_stuben_solver(As, max_coarse=50,
-                                  presmoother=("gauss_seidel", {"sweep": "forward"}),
-                                  postsmoother=("gauss_seidel", {"sweep": "backward"}))
-    count = [0]
+@lru_cache(maxsize=8)
+def _multigrid(shape):
+    """The box multigrid of a grid of ``shape`` cells (kept: the shape recurs)."""
+    return mg.BoxMultigrid(shape)
 
-    def tick(_):
-        count[0] += 1
 
-    y, status = cg(As, b * s, rtol=tol, atol=0.0, maxiter=maxiter,
-                   M=ml.aspreconditioner(cycle="V"), callback=tick)
-    if status > 0:
+def _box_system(geom, alpha, g, f):
+    """The scheme written into the box multigrid of ``geom``'s grid: the multigrid, the
+    right-hand side over the box and the box numbers of the kept cells."""
+    nx, ny = geom.shape
+    if min(geom.i.min(), geom.j.min()) < 1 or geom.i.max() > nx - 2 or geom.j.max() > ny - 2:
+        raise AssertionError("a kept cell lies on the edge of its grid")
+    diag, b = _diagonal_and_rhs(geom, alpha, g, f)
+    box = geom.i * ny + geom.j
+    multigrid = _multigrid((nx, ny))
+    values = multigrid.fine_data
+    values[:] = 0.0
+    values[:, mg.CENTRE] = 1.0
+    ap = geom.apertures
+    for k, slot in enumerate((mg.WEST, mg.EAST, mg.SOUTH, mg.NORTH)):
+        values[box, slot] = -ap[:, k]
+    values[box, mg.CENTRE] = diag
+    active = multigrid.fine_active
+    active[:] = 0
+    active[box] = 1
+    rhs = np.zeros(nx * ny)
+    rhs[box] = b
+    return multigrid, rhs, box
+
+
+def _solve_box(multigrid, rhs, box, tol, maxiter):
+    """Coarse levels, then CG from zero; the kept cells' values and the iterations."""
+    multigrid.refresh()
+    u = np.zeros(rhs.size)
+    iterations, residual = multigrid.cg(rhs, u, tol, maxiter)
+    if not residual <= tol:
         raise RuntimeError(f"bulk CG did not reach rtol={tol} in {maxiter} iterations")
-    return y * s, count[0]
+    return u[box], iterations
 
 
 def reconstruct(geometry, u, points, alpha, robin_points, robin_normals, robin_g,
@@ -299,9 +329,9 @@ def solve(vertices, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=500)
     if geom.n_cells == 0:  # only for a polygon of (numerically) zero area
         raise ValueError(f"the polygon meets no cell of size h = {h:g} with positive area")
     t1 = time.perf_counter()
-    A, b = assemble(geom, alpha, g, f)
+    system = _box_system(geom, alpha, g, f)
     t2 = time.perf_counter()
-    u_fv, iterations = _solve_spd(A, b, tol, maxiter)
+    u_fv, iterations = _solve_box(*system, tol, maxiter)
     t3 = time.perf_counter()
     omega = vertex_normals(v)
     omega /= np.hypot(omega[:, 0], omega[:, 1])[:, None]

@@ -1,0 +1,127 @@
+"""The box multigrid of the cut-cell solve (``parametric.multigrid``): Galerkin levels,
+the compiled V-cycle against pyamg's on the same levels, CG iterations that do not grow
+as the grid is refined."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+
+from parametric import bulk
+from parametric.cutcell import cut_cells
+from parametric.multigrid import BoxMultigrid, as_pyamg, coarse_size, differences, \
+    interpolation
+
+ALPHA = 0.3
+
+
+def star(n, centre=(0.1, 0.05)):
+    t = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+    r = 1.0 + 0.2 * np.cos(3.0 * t)
+    return np.column_stack([centre[0] + r * np.cos(t), centre[1] + r * np.sin(t)])
+
+
+def robin(v):
+    return 1.0 + 0.5 * np.sin(3.0 * np.arctan2(v[:, 1], v[:, 0]))
+
+
+def problem(h, n=600):
+    v = star(n)
+    geom = cut_cells(v, h)
+    multigrid, rhs, box = bulk._box_system(geom, ALPHA, robin(v), 1.0)
+    multigrid.refresh()
+    A, b = bulk.assemble(geom, ALPHA, robin(v), 1.0)
+    return v, geom, multigrid, rhs, box, A, b
+
+
+@pytest.fixture(scope="module")
+def coarse_problem():
+    return problem(0.05)
+
+
+def test_interpolation_is_linear_and_keeps_a_ring():
+    for n in (5, 8, 30, 31, 32):
+        index, weight = interpolation(n)
+        assert np.allclose(weight.sum(axis=1), 1.0)
+        assert index.min() >= 0 and index.max() < coarse_size(n)
+        # a linear function on the coarse centres (fine coordinate 3 (I - 1) + 1) is
+        # reproduced at the fine centres
+        coarse = 3.0 * (np.arange(coarse_size(n)) - 1) + 1.0
+        assert np.allclose((weight * coarse[index]).sum(axis=1), np.arange(n))
+        # fine cells 1 .. n - 2 use coarse cells 1 .. coarse_size - 2 only
+        used = index[1:-1][weight[1:-1] > 0]
+        assert used.min() >= 1 and used.max() <= coarse_size(n) - 2
+        fi, fw = differences(index, weight)
+        for i in range(n - 1):
+            dense = np.zeros(coarse_size(n))
+            np.add.at(dense, index[i], weight[i])
+            np.add.at(dense, index[i + 1], -weight[i + 1])
+            mine = np.zeros(coarse_size(n))
+            np.add.at(mine, fi[i], fw[i])
+            assert np.allclose(mine, dense, atol=1e-15)
+
+
+def test_fine_level_is_the_assembled_matrix(coarse_problem):
+    _, geom, multigrid, rhs, box, A, b = coarse_problem
+    fine = multigrid.matrix(0)
+    assert abs(fine[box][:, box] - A).max() == 0.0
+    assert np.array_equal(rhs[box], b)
+    outside = np.setdiff1d(np.arange(rhs.size), box)
+    assert np.all(rhs[outside] == 0.0)
+    assert abs(fine[outside][:, outside] - sp.identity(outside.size)).max() == 0.0
+
+
+def test_coarse_levels_are_galerkin_products_on_the_active_cells(coarse_problem):
+    multigrid = coarse_problem[2]
+    assert multigrid.n_levels >= 3
+    assert multigrid.nx[-1] * multigrid.ny[-1] <= 64
+    for lev in range(multigrid.n_levels - 1):
+        P = multigrid.prolongation(lev)
+        fine = multigrid.matrix(lev)
+        active = multigrid.active[multigrid.cell_offset[lev]:
+                                  multigrid.cell_offset[lev + 1]].astype(bool)
+        fine = sp.diags(active.astype(float)) @ fine
+        expected = (P.T @ fine @ P).toarray()
+        coarse_active = multigrid.active[multigrid.cell_offset[lev + 1]:
+                                         multigrid.cell_offset[lev + 2]].astype(bool)
+        assert np.array_equal(coarse_active, np.abs(P).sum(axis=0).A1 > 0)
+        expected[~coarse_active, ~coarse_active] = 1.0
+        coarse = multigrid.matrix(lev + 1)
+        scale = np.abs(expected).max()
+        assert np.abs(coarse.toarray() - expected).max() < 1e-13 * scale
+        assert abs(coarse - coarse.T).max() < 1e-14 * scale
+        # the ring along the box's edges stays inactive
+        nx, ny = multigrid.shapes[lev + 1]
+        ring = coarse_active.reshape(nx, ny)
+        assert not (ring[0].any() or ring[-1].any() or ring[:, 0].any() or ring[:, -1].any())
+
+
+def test_vcycle_matches_pyamg_on_the_same_levels(coarse_problem):
+    multigrid, rhs = coarse_problem[2], coarse_problem[3]
+    reference = as_pyamg(multigrid).aspreconditioner(cycle="V")
+    r = np.random.default_rng(1).normal(size=rhs.size) * multigrid.fine_active
+    mine, theirs = multigrid.vcycle(r), reference.matvec(r)
+    assert np.abs(mine - theirs).max() < 1e-12 * np.abs(theirs).max()
+
+
+def test_cg_matches_a_direct_solve_and_stops_as_scaled_cg_does(coarse_problem):
+    _, _, multigrid, rhs, box, A, b = coarse_problem
+    u = np.zeros(rhs.size)
+    iterations, residual = multigrid.cg(rhs, u, 1e-10, 100)
+    exact = sla.spsolve(A.tocsc(), b)
+    assert np.abs(u[box] - exact).max() < 1e-8 * np.abs(exact).max()
+    s = 1.0 / np.sqrt(A.diagonal())
+    scaled = np.linalg.norm(s * (b - A @ u[box])) / np.linalg.norm(s * b)
+    assert scaled <= 1e-10 and np.isclose(scaled, residual, rtol=1e-6)
+    assert np.all(u[np.setdiff1d(np.arange(rhs.size), box)] == 0.0)
+
+
+@pytest.mark.parametrize("alpha", [0.1, 1.0])
+def test_iterations_do_not_grow_as_h_falls(alpha):
+    v = star(2000)
+    counts = []
+    for h in (0.08, 0.04, 0.02, 0.01):
+        sol = bulk.solve(v, alpha, robin(v), h=h)
+        counts.append(sol.iterations)
+    assert max(counts) <= 14, counts
+    assert counts[-1] - counts[0] <= 1, counts
