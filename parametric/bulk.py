@@ -72,6 +72,7 @@ import scipy.sparse as sp
 from . import multigrid as mg
 from .curve import vertex_normals
 from .cutcell import CutCells, cut_cells
+from .reconstruct import reconstruct
 
 __all__ = ["BulkSolution", "assemble", "solve", "reconstruct", "default_h"]
 
@@ -231,66 +232,6 @@ def _solve_box(multigrid, rhs, box, tol, maxiter):
     if not residual <= tol:
         raise RuntimeError(f"bulk CG did not reach rtol={tol} in {maxiter} iterations")
     return u[box], iterations
-
-
-def reconstruct(geometry, u, points, alpha, robin_points, robin_normals, robin_g,
-                small=0.25, radius=2.5, robin_weight=10.0):
-    r"""Second-order values at ``points`` from cell values, with one Robin row each.
-
-    For every point :math:`P` a quadratic
-    :math:`q(\xi, \eta) = c_0 + c_1\xi + c_2\eta + c_3\xi^2 + c_4\xi\eta + c_5\eta^2`,
-    :math:`(\xi, \eta) = (x - P)/h`, is fitted in weighted least squares to the values of
-    the kept cells within ``radius`` cells (weight :math:`e^{-r^2/(2h^2)}`, divided by 100
-    for cells of fraction below ``small``), plus the row
-    :math:`h\,(\partial_n q + q/\alpha) = h\,g_R` at the Robin point :math:`R` with normal
-    :math:`n`, weighted ``robin_weight``. Returns :math:`c_0 = q(P)`.
-
-    Parameters
-    ----------
-    geometry : CutCells
-    u : ndarray
-        Cell values (finite-volume unknowns).
-    points, robin_points, robin_normals : ndarray, shape (M, 2)
-    alpha : float
-    robin_g : ndarray, shape (M,)
-
-    Returns
-    -------
-    ndarray, shape (M,)
-    """
-    geom, h = geometry, geometry.h
-    points = np.asarray(points, dtype=float)
-    ic = np.floor((points - geom.origin) / h).astype(np.int64)
-    k = int(np.ceil(radius))
-    di, dj = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1), indexing="ij")
-    ii, jj = ic[:, :1] + di.ravel(), ic[:, 1:] + dj.ravel()
-    inside = (ii >= 0) & (ii < geom.shape[0]) & (jj >= 0) & (jj < geom.shape[1])
-    cell = np.where(inside, geom.index[np.where(inside, ii, 0), np.where(inside, jj, 0)], -1)
-    valid = cell >= 0
-    cell = np.where(valid, cell, 0)
-    xi = (geom.x[cell] - points[:, :1]) / h
-    eta = (geom.y[cell] - points[:, 1:]) / h
-    r2 = xi**2 + eta**2
-    w = np.where(valid & (r2 <= radius**2), np.exp(-0.5 * r2), 0.0)
-    w *= np.where(geom.fraction[cell] >= small, 1.0, 1e-2)
-    M = np.stack([np.ones_like(xi), xi, eta, xi**2, xi * eta, eta**2], axis=-1)
-    # Robin row h (d/dn + 1/alpha) q at R, in the scaled variables.
-    rx, ry = ((np.asarray(robin_points, float) - points) / h).T
-    nx, ny = np.asarray(robin_normals, float).T
-    s = h / alpha
-    rob = np.stack([np.full_like(rx, s), nx + s * rx, ny + s * ry,
-                    2 * rx * nx + s * rx**2, ry * nx + rx * ny + s * rx * ry,
-                    2 * ry * ny + s * ry**2], axis=-1)
-    M = np.concatenate([M, rob[:, None, :]], axis=1)
-    sw = np.sqrt(np.concatenate([w, np.full((points.shape[0], 1), robin_weight)], axis=1))
-    data = np.concatenate([u[cell], h * np.asarray(robin_g, float)[:, None]], axis=1)
-    # Normal equations in the scaled variables (well conditioned there), with a tiny
-    # ridge so that a point with fewer than six usable neighbours still gets a value.
-    Mw = M * sw[..., None]
-    normal = np.swapaxes(Mw, 1, 2) @ Mw
-    ridge = 1e-10 * np.trace(normal, axis1=1, axis2=2)[:, None, None] * np.eye(6)
-    coef = np.linalg.solve(normal + ridge, np.swapaxes(Mw, 1, 2) @ (data * sw)[..., None])
-    return coef[:, 0, 0]
 
 
 def solve(vertices, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=500):

@@ -1,6 +1,6 @@
 """The box multigrid of the cut-cell solve (``parametric.multigrid``): Galerkin levels,
 the compiled V-cycle against pyamg's on the same levels, CG iterations that do not grow
-as the grid is refined."""
+as the grid is refined, and the compiled vertex fit against its numpy reference."""
 
 import numpy as np
 import pytest
@@ -8,9 +8,11 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from parametric import bulk
+from parametric.curve import vertex_normals
 from parametric.cutcell import cut_cells
 from parametric.multigrid import BoxMultigrid, as_pyamg, coarse_size, differences, \
     interpolation
+from parametric.reconstruct import reconstruct, reconstruct_reference
 
 ALPHA = 0.3
 
@@ -125,3 +127,22 @@ def test_iterations_do_not_grow_as_h_falls(alpha):
         counts.append(sol.iterations)
     assert max(counts) <= 14, counts
     assert counts[-1] - counts[0] <= 1, counts
+
+
+def test_fit_kernel_matches_numpy_reference():
+    v = star(400)
+    g = robin(v)
+    sol = bulk.solve(v, ALPHA, g, h=0.07)
+    geom = sol.geometry
+    assert geom.fraction.min() < 1e-2  # tiny cells, weighted down
+    omega = vertex_normals(v)
+    omega /= np.hypot(omega[:, 0], omega[:, 1])[:, None]
+    mine = reconstruct(geom, sol.u_fv, v, ALPHA, v, omega, g)
+    theirs = reconstruct_reference(geom, sol.u_fv, v, ALPHA, v, omega, g)
+    assert np.abs(mine - theirs).max() < 1e-12 * np.abs(theirs).max()
+    # points off the polygon, other radii and weights
+    points = v[::7] - 0.3 * 0.07 * omega[::7]
+    args = (geom, sol.u_fv, points, ALPHA, v[::7], omega[::7], g[::7])
+    for kw in ({}, {"radius": 2.0, "robin_weight": 3.0, "small": 0.5}):
+        mine, theirs = reconstruct(*args, **kw), reconstruct_reference(*args, **kw)
+        assert np.abs(mine - theirs).max() < 1e-11 * np.abs(theirs).max()
