@@ -13,9 +13,7 @@ The interpolation from level :math:`\ell + 1` to level :math:`\ell` is the tenso
 of one-dimensional ones: fine index ``i`` along x takes the coarse indices
 ``ix[2 (x_offset[l] + i) + p]`` with weights ``wx[...]``, ``p = 0, 1`` (a zero weight is
 an unused slot); likewise along y. Its rows on inactive fine cells are zero and the
-restriction is its transpose. For level 0 the tables ``fx``, ``gx`` (and ``fy``, ``gy``)
-give, for the face between fine indices ``i`` and ``i + 1``, the difference of their two
-interpolation rows in at most three slots.
+restriction is its transpose.
 """
 
 import numpy as np
@@ -24,127 +22,87 @@ from phasetumour.core.jit import jit
 
 
 @jit
-def _add_outer(data, d1, n1y, a, ki, wi, mi, kj, wj, mj, flat, di, dj, v):
-    # data += a v v^T for v = (wi over ki) x (wj over kj), mi and mj slots used
-    m = 0
-    for p in range(mi):
-        if wi[p] == 0.0:
-            continue
-        for q in range(mj):
-            if wj[q] == 0.0:
+def _coarsen_y(nx, ny, my, src, src_active, iy, wy, dst, dst_active):
+    # dst = (I x Py)^T src (I x Py), rows of inactive source cells taken as zero: the
+    # box (nx, ny) becomes (nx, my)
+    for i in range(nx):
+        for j in range(ny):
+            c = i * ny + j
+            if not src_active[c]:
                 continue
-            flat[m] = d1 + 9 * (ki[p] * n1y + kj[q]) + 4
-            di[m], dj[m] = ki[p], kj[q]
-            v[m] = wi[p] * wj[q]
-            m += 1
-    for s in range(m):
-        av = a * v[s]
-        for t in range(m):
-            data[flat[s] + 3 * (di[t] - di[s]) + dj[t] - dj[s]] += av * v[t]
+            for q in range(2):
+                v = wy[2 * j + q]
+                if v == 0.0:
+                    continue
+                o = i * my + iy[2 * j + q]
+                dst_active[o] = 1
+                base = 9 * o + 1 - iy[2 * j + q]
+                for di in range(3):
+                    for dj in range(3):
+                        a = src[9 * c + 3 * di + dj]
+                        if a == 0.0:
+                            continue
+                        a *= v
+                        jj = j + dj - 1
+                        for q2 in range(2):
+                            dst[base + 3 * di + iy[2 * jj + q2]] += a * wy[2 * jj + q2]
 
 
 @jit
-def _galerkin0(nx, ny, cell_offset, data_offset, ix, wx, iy, wy, fx, gx, fy, gy, data,
-               active):
-    # level 0 -> 1 from A = sum_F a_F (e_i - e_j)(e_i - e_j)^T + diag(row sums)
-    n0y, n1y = ny[0], ny[1]
-    d1 = data_offset[1]
-    ki = np.empty(3, dtype=np.int64)
-    kj = np.empty(3, dtype=np.int64)
-    wi = np.empty(3)
-    wj = np.empty(3)
-    flat = np.empty(6, dtype=np.int64)
-    di = np.empty(6, dtype=np.int64)
-    dj = np.empty(6, dtype=np.int64)
-    v = np.empty(6)
-    for i in range(nx[0]):
-        for j in range(n0y):
-            c = i * n0y + j
-            if not active[c]:
+def _coarsen_x(nx, ny, src, src_active, ix, wx, dst, dst_active):
+    # dst = (Px x I)^T src (Px x I), rows of inactive source cells taken as zero: the
+    # box (nx, ny) becomes (mx, ny)
+    for i in range(nx):
+        for j in range(ny):
+            c = i * ny + j
+            if not src_active[c]:
                 continue
-            k = 9 * c
             for p in range(2):
-                ki[p], wi[p] = ix[2 * i + p], wx[2 * i + p]
-                kj[p], wj[p] = iy[2 * j + p], wy[2 * j + p]
-            for p in range(2):
-                for q in range(2):
-                    if wi[p] * wj[q] != 0.0:
-                        active[cell_offset[1] + ki[p] * n1y + kj[q]] = 1
-            rowsum = data[k + 4] + data[k + 1] + data[k + 3] + data[k + 5] + data[k + 7]
-            if abs(rowsum) > 1e-13 * data[k + 4]:
-                _add_outer(data, d1, n1y, rowsum, ki, wi, 2, kj, wj, 2, flat, di, dj, v)
-            east = -data[k + 7]
-            if east != 0.0:
-                for p in range(3):
-                    ki[p], wi[p] = fx[3 * i + p], gx[3 * i + p]
-                _add_outer(data, d1, n1y, east, ki, wi, 3, kj, wj, 2, flat, di, dj, v)
-            north = -data[k + 5]
-            if north != 0.0:
-                for p in range(2):
-                    ki[p], wi[p] = ix[2 * i + p], wx[2 * i + p]
-                for q in range(3):
-                    kj[q], wj[q] = fy[3 * j + q], gy[3 * j + q]
-                _add_outer(data, d1, n1y, north, ki, wi, 2, kj, wj, 3, flat, di, dj, v)
+                w = wx[2 * i + p]
+                if w == 0.0:
+                    continue
+                o = ix[2 * i + p] * ny + j
+                dst_active[o] = 1
+                base = 9 * o + 3 - 3 * ix[2 * i + p]
+                for di in range(3):
+                    ii = i + di - 1
+                    for dj in range(3):
+                        a = src[9 * c + 3 * di + dj]
+                        if a == 0.0:
+                            continue
+                        a *= w
+                        for p2 in range(2):
+                            dst[base + 3 * ix[2 * ii + p2] + dj] += a * wx[2 * ii + p2]
 
 
 @jit
-def galerkin(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, fx, gx,
-             fy, gy, data, active):
+def galerkin(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, data,
+             active, half, half_active):
     r"""Fill every coarse level in place from level 0's values and active cells.
 
-    :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell`, and a coarse cell is active when an
-    active fine cell interpolates from it; an inactive coarse cell gets the identity row.
-    Level 0's product is summed face by face (a face adds its aperture times the outer
-    product of the difference of its cells' interpolation rows), the others entry by
-    entry.
+    :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` with the rows of inactive cells taken as
+    zero, in two passes, :math:`P = P_x \otimes P_y`: along y into the work arrays
+    ``half`` and ``half_active`` (a box of ``nx[l] * ny[l + 1]`` cells), then along x. A
+    coarse cell is active when an active fine cell interpolates from it; an inactive
+    coarse cell gets the identity row.
     """
     n_levels = nx.size
     for k in range(data_offset[1], data_offset[n_levels]):
         data[k] = 0.0
     for k in range(cell_offset[1], cell_offset[n_levels]):
         active[k] = 0
-    if n_levels > 1:
-        _galerkin0(nx, ny, cell_offset, data_offset, ix, wx, iy, wy, fx, gx, fy, gy, data,
-                   active)
-    for lev in range(1, n_levels - 1):
-        n0y, n1y = ny[lev], ny[lev + 1]
+    for lev in range(n_levels - 1):
+        n0x, n0y, n1y = nx[lev], ny[lev], ny[lev + 1]
         c0, c1 = cell_offset[lev], cell_offset[lev + 1]
         d0, d1 = data_offset[lev], data_offset[lev + 1]
         xo, yo = 2 * x_offset[lev], 2 * y_offset[lev]
-        for i in range(nx[lev]):
-            for j in range(n0y):
-                c = i * n0y + j
-                if not active[c0 + c]:
-                    continue
-                for p in range(2):
-                    wi = wx[xo + 2 * i + p]
-                    if wi == 0.0:
-                        continue
-                    I = ix[xo + 2 * i + p]
-                    for q in range(2):
-                        wj = wy[yo + 2 * j + q]
-                        if wj == 0.0:
-                            continue
-                        J = iy[yo + 2 * j + q]
-                        active[c1 + I * n1y + J] = 1
-                        row = d1 + 9 * (I * n1y + J) + 4 - 3 * I - J
-                        for di in range(3):
-                            ii = i + di - 1
-                            for dj in range(3):
-                                a = data[d0 + 9 * c + 3 * di + dj]
-                                if a == 0.0:
-                                    continue
-                                a *= wi * wj
-                                jj = j + dj - 1
-                                for p2 in range(2):
-                                    wk = wx[xo + 2 * ii + p2]
-                                    if wk == 0.0:
-                                        continue
-                                    at = row + 3 * ix[xo + 2 * ii + p2]
-                                    for q2 in range(2):
-                                        wl = wy[yo + 2 * jj + q2]
-                                        if wl != 0.0:
-                                            data[at + iy[yo + 2 * jj + q2]] += a * wk * wl
+        cells = n0x * n1y
+        half[:9 * cells] = 0.0
+        half_active[:cells] = 0
+        _coarsen_y(n0x, n0y, n1y, data[d0:d1], active[c0:c1], iy[yo:yo + 2 * n0y],
+                   wy[yo:yo + 2 * n0y], half, half_active)
+        _coarsen_x(n0x, n1y, half, half_active, ix[xo:xo + 2 * n0x], wx[xo:xo + 2 * n0x],
+                   data[d1:data_offset[lev + 2]], active[c1:cell_offset[lev + 2]])
     for lev in range(1, n_levels):
         for c in range(cell_offset[lev + 1] - cell_offset[lev]):
             if not active[cell_offset[lev] + c]:
@@ -153,101 +111,200 @@ def galerkin(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, w
 
 @jit
 def coarse_inverse(nx, ny, cell_offset, data_offset, data, active):
-    """Dense inverse of the coarsest level's matrix over its active cells (zero
-    elsewhere)."""
+    """Dense inverse of the coarsest level's matrix over its box, zero on the inactive
+    cells (computed on the active ones by Cholesky)."""
     lev = nx.size - 1
     n0y = ny[lev]
     c0, d0 = cell_offset[lev], data_offset[lev]
     n = cell_offset[lev + 1] - c0
-    dense = np.zeros((n, n))
-    for c in range(n):
-        if not active[c0 + c]:
-            dense[c, c] = 1.0
-            continue
+    number = np.full(n, -1, dtype=np.int64)
+    cells = np.flatnonzero(active[c0:c0 + n])
+    for r in range(cells.size):
+        number[cells[r]] = r
+    dense = np.zeros((cells.size, cells.size))
+    for r in range(cells.size):
+        c = cells[r]
         for di in range(3):
             for dj in range(3):
                 a = data[d0 + 9 * c + 3 * di + dj]
                 if a != 0.0:
-                    dense[c, c + (di - 1) * n0y + dj - 1] = a
-    inverse = np.linalg.inv(dense)
-    for c in range(n):
-        if not active[c0 + c]:
-            inverse[c, c] = 0.0
+                    dense[r, number[c + (di - 1) * n0y + dj - 1]] = a
+    factor = np.linalg.cholesky(dense)
+    small = np.linalg.inv(factor)
+    small = small.T @ small
+    inverse = np.zeros((n, n))
+    for r in range(cells.size):
+        for q in range(cells.size):
+            inverse[cells[r], cells[q]] = small[r, q]
     return inverse
 
 
 @jit
-def inverse_diagonal(cell_offset, data_offset, data, out):
-    """``out``: the reciprocal of every level's diagonal, over all levels' cells."""
+def prepare(nx, ny, cell_offset, row_offset, data, active, inverse, lo, hi):
+    """Reciprocal diagonals of every level (``inverse``) and, per row of every level, the
+    range ``lo <= j < hi`` holding its active cells (empty for a row without any): the
+    loops of the cycle visit these ranges only."""
     for c in range(cell_offset[-1]):
-        out[c] = 1.0 / data[9 * c + 4]
+        inverse[c] = 1.0 / data[9 * c + 4]
+    for lev in range(nx.size):
+        c0, n0y = cell_offset[lev], ny[lev]
+        for i in range(nx[lev]):
+            first, last = n0y, 0
+            for j in range(n0y):
+                if active[c0 + i * n0y + j]:
+                    first = min(first, j)
+                    last = j + 1
+            lo[row_offset[lev] + i] = first
+            hi[row_offset[lev] + i] = max(last, first)
 
 
 @jit
-def _sweep(nx, ny, c0, d0, data, inverse, x, b, forward, five):
-    # x_c = (b_c - the off-diagonal part of (A x)_c) / a_cc, lexicographic over the
-    # interior cells; inactive cells are identity rows with b = 0 and stay at zero
-    for step in range(1, nx - 1):
-        i = step if forward else nx - 1 - step
-        for t in range(1, ny - 1):
-            j = t if forward else ny - 1 - t
-            m = c0 + i * ny + j
-            k = d0 + 9 * (m - c0)
+def _sweep(nx, ny, c0, d0, lo, hi, data, inverse, x, b, forward, five):
+    # x_c = (b_c - the off-diagonal part of (A x)_c) / a_cc, lexicographic. The neighbour
+    # updated just before (south forward, north backward) is carried as ``prev``, so the
+    # chain from one cell to the next is one multiply-subtract. Inactive cells inside a
+    # row's range are identity rows with b = 0 and stay at zero.
+    if forward:
+        for i in range(nx):
+            if lo[i] < hi[i]:
+                _row_forward(ny, c0 + i * ny, d0 + 9 * i * ny, lo[i], hi[i], data,
+                             inverse, x, b, five)
+    else:
+        for i in range(nx - 1, -1, -1):
+            if lo[i] < hi[i]:
+                _row_backward(ny, c0 + i * ny, d0 + 9 * i * ny, lo[i], hi[i], data,
+                              inverse, x, b, five)
+
+
+@jit
+def _corners(ny, m, k, data, x):
+    return (data[k] * x[m - ny - 1] + data[k + 2] * x[m - ny + 1]
+            + data[k + 6] * x[m + ny - 1] + data[k + 8] * x[m + ny + 1])
+
+
+@jit
+def _row_forward(ny, row, k0, lo, hi, data, inverse, x, b, five):
+    prev = x[row + lo - 1]
+    if five:
+        for j in range(lo, hi):
+            m, k = row + j, k0 + 9 * j
+            inv = inverse[m]
             s = (b[m] - data[k + 1] * x[m - ny] - data[k + 7] * x[m + ny]
-                 - data[k + 3] * x[m - 1] - data[k + 5] * x[m + 1])
-            if not five:
-                s -= (data[k] * x[m - ny - 1] + data[k + 2] * x[m - ny + 1]
-                      + data[k + 6] * x[m + ny - 1] + data[k + 8] * x[m + ny + 1])
-            x[m] = s * inverse[m]
+                 - data[k + 5] * x[m + 1]) * inv
+            prev = s - data[k + 3] * inv * prev
+            x[m] = prev
+    else:
+        for j in range(lo, hi):
+            m, k = row + j, k0 + 9 * j
+            inv = inverse[m]
+            s = (b[m] - data[k + 1] * x[m - ny] - data[k + 7] * x[m + ny]
+                 - data[k + 5] * x[m + 1] - _corners(ny, m, k, data, x)) * inv
+            prev = s - data[k + 3] * inv * prev
+            x[m] = prev
 
 
 @jit
-def _apply(nx, ny, c0, d0, data, x, y, five):
-    # y = A x on the interior cells of one level, identity rows included
-    for i in range(1, nx - 1):
-        for j in range(1, ny - 1):
-            m = c0 + i * ny + j
-            k = d0 + 9 * (m - c0)
-            s = (data[k + 4] * x[m] + data[k + 1] * x[m - ny] + data[k + 7] * x[m + ny]
-                 + data[k + 3] * x[m - 1] + data[k + 5] * x[m + 1])
-            if not five:
-                s += (data[k] * x[m - ny - 1] + data[k + 2] * x[m - ny + 1]
-                      + data[k + 6] * x[m + ny - 1] + data[k + 8] * x[m + ny + 1])
-            y[m - c0] = s
+def _row_backward(ny, row, k0, lo, hi, data, inverse, x, b, five):
+    prev = x[row + hi]
+    if five:
+        for j in range(hi - 1, lo - 1, -1):
+            m, k = row + j, k0 + 9 * j
+            inv = inverse[m]
+            s = (b[m] - data[k + 1] * x[m - ny] - data[k + 7] * x[m + ny]
+                 - data[k + 3] * x[m - 1]) * inv
+            prev = s - data[k + 5] * inv * prev
+            x[m] = prev
+    else:
+        for j in range(hi - 1, lo - 1, -1):
+            m, k = row + j, k0 + 9 * j
+            inv = inverse[m]
+            s = (b[m] - data[k + 1] * x[m - ny] - data[k + 7] * x[m + ny]
+                 - data[k + 3] * x[m - 1] - _corners(ny, m, k, data, x)) * inv
+            prev = s - data[k + 5] * inv * prev
+            x[m] = prev
 
 
 @jit
-def vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, data,
-           active, inverse, cinv, x, b, work):
+def _apply(nx, ny, lo, hi, data, x, y):
+    # y = A_0 x on the rows' ranges of level 0, identity rows included
+    for i in range(nx):
+        row = i * ny
+        for j in range(lo[i], hi[i]):
+            m = row + j
+            k = 9 * m
+            y[m] = (data[k + 4] * x[m] + data[k + 1] * x[m - ny] + data[k + 7] * x[m + ny]
+                    + data[k + 3] * x[m - 1] + data[k + 5] * x[m + 1])
+
+
+@jit
+def _restrict(n0x, n0y, n1y, c0, c1, d0, lo, hi, data, x, b, ix, wx, iy, wy, t, five):
+    # b_1 = P^T (b_0 - A_0 x_0), along y into the rows t (n0x, n1y), then along x
+    # (zero on the inactive cells, whose rows are the identity with b = x = 0)
+    for k in range(n0x * n1y):
+        t[k] = 0.0
+    for i in range(n0x):
+        row = c0 + i * n0y
+        k0 = d0 + 9 * i * n0y
+        out = i * n1y
+        for j in range(lo[i], hi[i]):
+            m, k = row + j, k0 + 9 * j
+            r = (b[m] - data[k + 4] * x[m] - data[k + 1] * x[m - n0y]
+                 - data[k + 7] * x[m + n0y] - data[k + 3] * x[m - 1] - data[k + 5] * x[m + 1])
+            if not five:
+                r -= _corners(n0y, m, k, data, x)
+            t[out + iy[2 * j]] += wy[2 * j] * r
+            t[out + iy[2 * j + 1]] += wy[2 * j + 1] * r
+    for i in range(n0x):
+        if lo[i] >= hi[i]:
+            continue
+        for p in range(2):
+            w = wx[2 * i + p]
+            if w == 0.0:
+                continue
+            at = c1 + ix[2 * i + p] * n1y
+            for J in range(n1y):
+                b[at + J] += w * t[i * n1y + J]
+
+
+@jit
+def _prolong(n0x, n0y, n1y, c0, c1, lo, hi, x, ix, wx, iy, wy, t):
+    # x_0 += P x_1 on the rows' ranges, along x into one row t (n1y), then along y (the
+    # inactive cells this touches are identity rows, which the following sweep zeroes)
+    for i in range(n0x):
+        if lo[i] >= hi[i]:
+            continue
+        a0, a1 = c1 + ix[2 * i] * n1y, c1 + ix[2 * i + 1] * n1y
+        w0, w1 = wx[2 * i], wx[2 * i + 1]
+        for J in range(n1y):
+            t[J] = w0 * x[a0 + J] + w1 * x[a1 + J]
+        row = c0 + i * n0y
+        for j in range(lo[i], hi[i]):
+            x[row + j] += wy[2 * j] * t[iy[2 * j]] + wy[2 * j + 1] * t[iy[2 * j + 1]]
+
+
+@jit
+def vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy,
+           row_offset, lo, hi, data, active, inverse, cinv, x, b, work):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
     ``b`` on level 0 holds the right-hand side (zero on inactive cells); the result is
-    ``x`` on level 0. Lexicographic Gauss-Seidel forward before the coarse correction
-    and backward after it keeps the cycle symmetric, so it preconditions CG.
-    ``inverse``: :func:`inverse_diagonal`; ``work``: level 0's size.
+    ``x`` on level 0 (zero on inactive cells). Lexicographic Gauss-Seidel forward before
+    the coarse correction and backward after it keeps the cycle symmetric, so it
+    preconditions CG. ``inverse``, ``lo``, ``hi``: :func:`prepare`; ``work``: at least
+    ``nx[l] * ny[l + 1]`` on every level.
     """
     last = nx.size - 1
     for lev in range(last):
         n0x, n0y, n1y = nx[lev], ny[lev], ny[lev + 1]
         c0, c1, d0 = cell_offset[lev], cell_offset[lev + 1], data_offset[lev]
-        xo, yo = 2 * x_offset[lev], 2 * y_offset[lev]
+        xo, yo, r0 = 2 * x_offset[lev], 2 * y_offset[lev], row_offset[lev]
         for k in range(c0, c1):
             x[k] = 0.0
-        _sweep(n0x, n0y, c0, d0, data, inverse, x, b, True, lev == 0)
-        _apply(n0x, n0y, c0, d0, data, x, work, lev == 0)
         for k in range(c1, cell_offset[lev + 2]):
             b[k] = 0.0
-        for i in range(1, n0x - 1):
-            for j in range(1, n0y - 1):
-                c = i * n0y + j
-                if not active[c0 + c]:
-                    continue
-                s = b[c0 + c] - work[c]
-                for p in range(2):
-                    wi = wx[xo + 2 * i + p] * s
-                    at = c1 + ix[xo + 2 * i + p] * n1y
-                    b[at + iy[yo + 2 * j]] += wi * wy[yo + 2 * j]
-                    b[at + iy[yo + 2 * j + 1]] += wi * wy[yo + 2 * j + 1]
+        _sweep(n0x, n0y, c0, d0, lo[r0:], hi[r0:], data, inverse, x, b, True, lev == 0)
+        _restrict(n0x, n0y, n1y, c0, c1, d0, lo[r0:], hi[r0:], data, x, b, ix[xo:], wx[xo:],
+                  iy[yo:], wy[yo:], work, lev == 0)
     c0 = cell_offset[last]
     n = cell_offset[last + 1] - c0
     for k in range(n):
@@ -258,44 +315,37 @@ def vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy,
     for lev in range(last - 1, -1, -1):
         n0x, n0y, n1y = nx[lev], ny[lev], ny[lev + 1]
         c0, c1 = cell_offset[lev], cell_offset[lev + 1]
-        xo, yo = 2 * x_offset[lev], 2 * y_offset[lev]
-        for i in range(1, n0x - 1):
-            for j in range(1, n0y - 1):
-                c = i * n0y + j
-                if not active[c0 + c]:
-                    continue
-                s = 0.0
-                for p in range(2):
-                    at = c1 + ix[xo + 2 * i + p] * n1y
-                    t = x[at + iy[yo + 2 * j]] * wy[yo + 2 * j]
-                    t += x[at + iy[yo + 2 * j + 1]] * wy[yo + 2 * j + 1]
-                    s += wx[xo + 2 * i + p] * t
-                x[c0 + c] += s
-        _sweep(n0x, n0y, c0, data_offset[lev], data, inverse, x, b, False, lev == 0)
+        xo, yo, r0 = 2 * x_offset[lev], 2 * y_offset[lev], row_offset[lev]
+        _prolong(n0x, n0y, n1y, c0, c1, lo[r0:], hi[r0:], x, ix[xo:], wx[xo:], iy[yo:],
+                 wy[yo:], work)
+        _sweep(n0x, n0y, c0, data_offset[lev], lo[r0:], hi[r0:], data, inverse, x, b,
+               False, lev == 0)
 
 
 @jit
-def pcg(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, data,
-        active, inverse, cinv, rhs, u, rtol, maxiter, xs, bs):
+def pcg(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, row_offset,
+        lo, hi, data, active, inverse, cinv, rhs, u, rtol, maxiter, xs, bs):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, from ``u`` (updated in place;
     inactive entries are set to zero, their solution).
 
     Stops when :math:`\|D^{-1/2} r\| \le \mathrm{rtol}\,\|D^{-1/2}\mathrm{rhs}\|`,
     :math:`D` the diagonal of :math:`A_0`: the rule of CG on the Jacobi-scaled system,
     whose iterates these are. Returns the iterations and the scaled relative residual.
-    ``xs`` and ``bs`` are work arrays over every level.
+    ``xs`` and ``bs`` are work arrays over every level (``bs`` on level 0 holds the
+    residual, the cycle's right-hand side).
     """
     n0x, n0y = nx[0], ny[0]
     n = n0x * n0y
-    res = np.zeros(n)
-    z = np.zeros(n)
+    rlo, rhi = lo[:n0x], hi[:n0x]
+    res = bs[:n]
+    res[:] = 0.0
     p = np.zeros(n)
     q = np.zeros(n)
     work = np.zeros(n)
     for k in range(n):
         if not active[k]:
             u[k] = 0.0
-    _apply(n0x, n0y, 0, 0, data, u, q, True)
+    _apply(n0x, n0y, rlo, rhi, data, u, q)
     norm_b = 0.0
     norm_r = 0.0
     for k in range(n):
@@ -308,19 +358,16 @@ def pcg(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, da
     iterations = 0
     rz = 0.0
     while norm_r > target and iterations < maxiter:
-        for k in range(n):
-            bs[k] = res[k]
-        vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, data,
-               active, inverse, cinv, xs, bs, work)
+        vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy,
+               row_offset, lo, hi, data, active, inverse, cinv, xs, bs, work)
         rz_new = 0.0
         for k in range(n):
-            z[k] = xs[k]
-            rz_new += res[k] * z[k]
+            rz_new += res[k] * xs[k]
         beta = rz_new / rz if iterations > 0 else 0.0
         for k in range(n):
-            p[k] = z[k] + beta * p[k]
+            p[k] = xs[k] + beta * p[k]
         rz = rz_new
-        _apply(n0x, n0y, 0, 0, data, p, q, True)
+        _apply(n0x, n0y, rlo, rhi, data, p, q)
         pq = 0.0
         for k in range(n):
             pq += p[k] * q[k]

@@ -67,26 +67,6 @@ def interpolation(n):
     return np.column_stack([own, other]).astype(np.int64), weight
 
 
-def differences(index, weight):
-    """Row ``i`` minus row ``i + 1`` of a one-dimensional interpolation, in three slots
-    (unused slots: weight zero, the first slot's index)."""
-    n = index.shape[0]
-    out_index = np.repeat(index[:-1, :1], 3, axis=1)
-    out_weight = np.zeros((n - 1, 3))
-    for i in range(n - 1):
-        diff = {}
-        for k, w in zip(index[i], weight[i]):
-            diff[k] = diff.get(k, 0.0) + w
-        for k, w in zip(index[i + 1], weight[i + 1]):
-            diff[k] = diff.get(k, 0.0) - w
-        slots = [(k, w) for k, w in sorted(diff.items()) if w != 0.0]
-        for s, (k, w) in enumerate(slots):
-            out_index[i, s], out_weight[i, s] = k, w
-        if slots:
-            out_index[i, len(slots):] = slots[0][0]
-    return out_index, out_weight
-
-
 class BoxMultigrid:
     """The levels of one box of ``shape`` cells, their values and the cycle's work space.
 
@@ -115,24 +95,26 @@ class BoxMultigrid:
         self.data_offset = 9 * self.cell_offset
         self.x_offset = np.concatenate([[0], np.cumsum(self.nx[:-1])]).astype(np.int64)
         self.y_offset = np.concatenate([[0], np.cumsum(self.ny[:-1])]).astype(np.int64)
+        self.row_offset = np.concatenate([[0], np.cumsum(self.nx)]).astype(np.int64)
+        self._lo = np.zeros(self.row_offset[-1], dtype=np.int64)
+        self._hi = np.zeros(self.row_offset[-1], dtype=np.int64)
 
-        def flat(arrays, dtype, width=2):
-            arrays = list(arrays) or [np.zeros((1, width))]
+        def flat(arrays, dtype):
+            arrays = list(arrays) or [np.zeros((1, 2))]
             return np.ascontiguousarray(np.concatenate(arrays).ravel(), dtype=dtype)
 
         self.ix = flat((t[0][0] for t in tables), np.int64)
         self.wx = flat((t[0][1] for t in tables), float)
         self.iy = flat((t[1][0] for t in tables), np.int64)
         self.wy = flat((t[1][1] for t in tables), float)
-        faces = [differences(*t) for t in tables[0]] if tables else [
-            (np.zeros((1, 3)), np.zeros((1, 3)))] * 2
-        self.fx, self.gx = flat([faces[0][0]], np.int64, 3), flat([faces[0][1]], float, 3)
-        self.fy, self.gy = flat([faces[1][0]], np.int64, 3), flat([faces[1][1]], float, 3)
+        half = max(self.nx[:-1] * self.ny[1:], default=1)
+        self._half = np.zeros(9 * half)
+        self._half_active = np.zeros(half, dtype=np.int8)
         self.data = np.zeros(self.data_offset[-1])
         self.active = np.zeros(self.cell_offset[-1], dtype=np.int8)
         self._xs = np.zeros(self.cell_offset[-1])
         self._bs = np.zeros(self.cell_offset[-1])
-        self._work = np.zeros(self.cell_offset[1])
+        self._work = np.zeros(max(half, self.ny[0]))
         self.inverse = np.ones(self.cell_offset[-1])
         self.coarse_inverse = None
 
@@ -155,11 +137,18 @@ class BoxMultigrid:
         return (self.nx, self.ny, self.cell_offset, self.data_offset, self.x_offset,
                 self.ix, self.wx, self.y_offset, self.iy, self.wy)
 
+    @property
+    def _cycle(self):
+        """The arrays every cycle takes, in the kernels' order."""
+        return (*self._levels, self.row_offset, self._lo, self._hi, self.data, self.active,
+                self.inverse, self.coarse_inverse)
+
     def refresh(self):
         """Coarse levels, active cells and the coarsest inverse from level 0."""
-        kernels.galerkin(*self._levels, self.fx, self.gx, self.fy, self.gy, self.data,
-                         self.active)
-        kernels.inverse_diagonal(self.cell_offset, self.data_offset, self.data, self.inverse)
+        kernels.galerkin(*self._levels, self.data, self.active, self._half,
+                         self._half_active)
+        kernels.prepare(self.nx, self.ny, self.cell_offset, self.row_offset, self.data,
+                        self.active, self.inverse, self._lo, self._hi)
         self.coarse_inverse = kernels.coarse_inverse(self.nx, self.ny, self.cell_offset,
                                                      self.data_offset, self.data,
                                                      self.active)
@@ -168,15 +157,13 @@ class BoxMultigrid:
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
         n = self.cell_offset[1]
         self._bs[:n] = b
-        kernels.vcycle(*self._levels, self.data, self.active, self.inverse,
-                       self.coarse_inverse,
-                       self._xs, self._bs, self._work)
+        kernels.vcycle(*self._cycle, self._xs, self._bs, self._work)
         return self._xs[:n].copy()
 
     def cg(self, rhs, u, rtol, maxiter):
         """Preconditioned CG in place on ``u``; see :func:`parametric.kernels.pcg`."""
-        return kernels.pcg(*self._levels, self.data, self.active, self.inverse,
-                           self.coarse_inverse, rhs, u, float(rtol), int(maxiter), self._xs, self._bs)
+        return kernels.pcg(*self._cycle, rhs, u, float(rtol), int(maxiter), self._xs,
+                           self._bs)
 
     def matrix(self, lev):
         """Level ``lev``'s matrix as a CSR matrix over its box."""

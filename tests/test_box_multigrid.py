@@ -10,8 +10,7 @@ import scipy.sparse.linalg as sla
 from parametric import bulk
 from parametric.curve import vertex_normals
 from parametric.cutcell import cut_cells
-from parametric.multigrid import BoxMultigrid, as_pyamg, coarse_size, differences, \
-    interpolation
+from parametric.multigrid import as_pyamg, coarse_size, interpolation
 from parametric.reconstruct import reconstruct, reconstruct_reference
 
 ALPHA = 0.3
@@ -53,14 +52,6 @@ def test_interpolation_is_linear_and_keeps_a_ring():
         # fine cells 1 .. n - 2 use coarse cells 1 .. coarse_size - 2 only
         used = index[1:-1][weight[1:-1] > 0]
         assert used.min() >= 1 and used.max() <= coarse_size(n) - 2
-        fi, fw = differences(index, weight)
-        for i in range(n - 1):
-            dense = np.zeros(coarse_size(n))
-            np.add.at(dense, index[i], weight[i])
-            np.add.at(dense, index[i + 1], -weight[i + 1])
-            mine = np.zeros(coarse_size(n))
-            np.add.at(mine, fi[i], fw[i])
-            assert np.allclose(mine, dense, atol=1e-15)
 
 
 def test_fine_level_is_the_assembled_matrix(coarse_problem):
