@@ -111,8 +111,10 @@ def galerkin(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, w
 
 @jit
 def coarse_inverse(nx, ny, cell_offset, data_offset, data, active):
-    """Dense inverse of the coarsest level's matrix over its box, zero on the inactive
-    cells (computed on the active ones by Cholesky)."""
+    """Pseudo-inverse of the coarsest level's matrix over its box, zero on the inactive
+    cells (computed on the active ones). The Galerkin product is only semi-definite where
+    a thin part of the polygon leaves more active coarse cells than fine ones to tell
+    them apart."""
     lev = nx.size - 1
     n0y = ny[lev]
     c0, d0 = cell_offset[lev], data_offset[lev]
@@ -129,9 +131,7 @@ def coarse_inverse(nx, ny, cell_offset, data_offset, data, active):
                 a = data[d0 + 9 * c + 3 * di + dj]
                 if a != 0.0:
                     dense[r, number[c + (di - 1) * n0y + dj - 1]] = a
-    factor = np.linalg.cholesky(dense)
-    small = np.linalg.inv(factor)
-    small = small.T @ small
+    small = np.linalg.pinv(dense)
     inverse = np.zeros((n, n))
     for r in range(cells.size):
         for q in range(cells.size):
@@ -237,23 +237,39 @@ def _apply(nx, ny, lo, hi, data, x, y):
 
 
 @jit
-def _restrict(n0x, n0y, n1y, c0, c1, d0, lo, hi, data, x, b, ix, wx, iy, wy, t, five):
-    # b_1 = P^T (b_0 - A_0 x_0), along y into the rows t (n0x, n1y), then along x
-    # (zero on the inactive cells, whose rows are the identity with b = x = 0)
+def _restrict(n0x, n0y, n1y, c0, c1, d0, lo, hi, data, x, b, ix, wx, t, r, five):
+    # b_1 = P^T (b_0 - A_0 x_0): each row's residual into r (offset by 4, zero outside
+    # the row's range), gathered along y into the rows t (n0x, n1y) with the weights
+    # 1/3, 2/3, 1, 2/3, 1/3 of fine cells 3J - 4 .. 3J, then scattered along x
     for k in range(n0x * n1y):
         t[k] = 0.0
+    for k in range(n0y + 8):
+        r[k] = 0.0
+    third = 1.0 / 3.0
     for i in range(n0x):
+        if lo[i] >= hi[i]:
+            continue
         row = c0 + i * n0y
         k0 = d0 + 9 * i * n0y
+        if five:
+            for j in range(lo[i], hi[i]):
+                m, k = row + j, k0 + 9 * j
+                r[j + 4] = (b[m] - data[k + 4] * x[m] - data[k + 1] * x[m - n0y]
+                            - data[k + 7] * x[m + n0y] - data[k + 3] * x[m - 1]
+                            - data[k + 5] * x[m + 1])
+        else:
+            for j in range(lo[i], hi[i]):
+                m, k = row + j, k0 + 9 * j
+                r[j + 4] = (b[m] - data[k + 4] * x[m] - data[k + 1] * x[m - n0y]
+                            - data[k + 7] * x[m + n0y] - data[k + 3] * x[m - 1]
+                            - data[k + 5] * x[m + 1] - _corners(n0y, m, k, data, x))
         out = i * n1y
+        for J in range((lo[i] + 2) // 3, (hi[i] + 3) // 3 + 1):
+            e = 3 * J
+            t[out + J] = (third * (r[e] + r[e + 4]) + 2.0 * third * (r[e + 1] + r[e + 3])
+                          + r[e + 2])
         for j in range(lo[i], hi[i]):
-            m, k = row + j, k0 + 9 * j
-            r = (b[m] - data[k + 4] * x[m] - data[k + 1] * x[m - n0y]
-                 - data[k + 7] * x[m + n0y] - data[k + 3] * x[m - 1] - data[k + 5] * x[m + 1])
-            if not five:
-                r -= _corners(n0y, m, k, data, x)
-            t[out + iy[2 * j]] += wy[2 * j] * r
-            t[out + iy[2 * j + 1]] += wy[2 * j + 1] * r
+            r[j + 4] = 0.0
     for i in range(n0x):
         if lo[i] >= hi[i]:
             continue
@@ -284,14 +300,14 @@ def _prolong(n0x, n0y, n1y, c0, c1, lo, hi, x, ix, wx, iy, wy, t):
 
 @jit
 def vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy,
-           row_offset, lo, hi, data, active, inverse, cinv, x, b, work):
+           row_offset, lo, hi, data, active, inverse, cinv, x, b, work, rows):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
     ``b`` on level 0 holds the right-hand side (zero on inactive cells); the result is
     ``x`` on level 0 (zero on inactive cells). Lexicographic Gauss-Seidel forward before
     the coarse correction and backward after it keeps the cycle symmetric, so it
     preconditions CG. ``inverse``, ``lo``, ``hi``: :func:`prepare`; ``work``: at least
-    ``nx[l] * ny[l + 1]`` on every level.
+    ``nx[l] * ny[l + 1]`` on every level, ``rows``: ``ny[0] + 8``.
     """
     last = nx.size - 1
     for lev in range(last):
@@ -304,7 +320,7 @@ def vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy,
             b[k] = 0.0
         _sweep(n0x, n0y, c0, d0, lo[r0:], hi[r0:], data, inverse, x, b, True, lev == 0)
         _restrict(n0x, n0y, n1y, c0, c1, d0, lo[r0:], hi[r0:], data, x, b, ix[xo:], wx[xo:],
-                  iy[yo:], wy[yo:], work, lev == 0)
+                  work, rows, lev == 0)
     c0 = cell_offset[last]
     n = cell_offset[last + 1] - c0
     for k in range(n):
@@ -342,6 +358,7 @@ def pcg(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, ro
     p = np.zeros(n)
     q = np.zeros(n)
     work = np.zeros(n)
+    rows = np.zeros(n0y + 8)
     for k in range(n):
         if not active[k]:
             u[k] = 0.0
@@ -359,7 +376,7 @@ def pcg(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy, ro
     rz = 0.0
     while norm_r > target and iterations < maxiter:
         vcycle(nx, ny, cell_offset, data_offset, x_offset, ix, wx, y_offset, iy, wy,
-               row_offset, lo, hi, data, active, inverse, cinv, xs, bs, work)
+               row_offset, lo, hi, data, active, inverse, cinv, xs, bs, work, rows)
         rz_new = 0.0
         for k in range(n):
             rz_new += res[k] * xs[k]

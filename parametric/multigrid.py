@@ -157,7 +157,8 @@ class BoxMultigrid:
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
         n = self.cell_offset[1]
         self._bs[:n] = b
-        kernels.vcycle(*self._cycle, self._xs, self._bs, self._work)
+        kernels.vcycle(*self._cycle, self._xs, self._bs, self._work,
+                       np.zeros(self.ny[0] + 8))
         return self._xs[:n].copy()
 
     def cg(self, rhs, u, rtol, maxiter):

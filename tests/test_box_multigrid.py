@@ -137,3 +137,26 @@ def test_fit_kernel_matches_numpy_reference():
     for kw in ({}, {"radius": 2.0, "robin_weight": 3.0, "small": 0.5}):
         mine, theirs = reconstruct(*args, **kw), reconstruct_reference(*args, **kw)
         assert np.abs(mine - theirs).max() < 1e-11 * np.abs(theirs).max()
+
+
+def test_semidefinite_coarsest_level_is_pseudo_inverted():
+    # Found by a random search over ellipses: the Galerkin product on the coarsest box
+    # is singular (two active coarse cells interpolate to the same few fine ones).
+    a, b, c = 1.1501993799440509, 0.5771065144539325, (-0.03561747277290766,
+                                                       0.024889984448848643)
+    t = np.linspace(0.0, 2.0 * np.pi, 200, endpoint=False)
+    v = np.column_stack([c[0] + a * np.cos(t), c[1] + b * np.sin(t)])
+    multigrid, rhs, box = bulk._box_system(cut_cells(v, 0.05), 0.1, 1.0, 1.0)
+    multigrid.refresh()
+    last = multigrid.n_levels - 1
+    active = multigrid.active[multigrid.cell_offset[last]:].astype(bool)
+    coarsest = multigrid.matrix(last).toarray()[np.ix_(active, active)]
+    eigenvalues = np.linalg.eigvalsh(coarsest)
+    assert eigenvalues.min() < 1e-15 * eigenvalues.max()
+    r = np.random.default_rng(1).normal(size=rhs.size) * multigrid.fine_active
+    mine = multigrid.vcycle(r)
+    theirs = as_pyamg(multigrid).aspreconditioner(cycle="V").matvec(r)
+    assert np.abs(mine - theirs).max() < 1e-12 * np.abs(theirs).max()
+    u = np.zeros(rhs.size)
+    iterations, residual = multigrid.cg(rhs, u, 1e-10, 100)
+    assert residual <= 1e-10 and iterations <= 14
