@@ -41,11 +41,14 @@ boundary pieces: its moments are lost to round-off. A piece lying on a grid
 line belongs to the cell on the polygon's side, and the half-open rule's count of that face
 as open is taken back: it is boundary, not face.
 
-The cost is O(N + cells) in numpy. Measured by ``python -m phasetumour bench --solver
-parametric`` (800-vertex star, three other runs on the machine): 3.3 ms against 122 ms for
-the shapely clipping of :func:`parametric.cutcell_shapely.cut_cells_shapely` at
-:math:`h = 0.05`, 10 against 193 ms at :math:`h = 0.025`; 4 against 290 ms on the
-792-vertex front of the alpha = 1, gamma = 0.1 ellipse at t = 19. The clipping is kept as
+The cost is O(N + cells). The sub-segments, apertures and moments come from the
+compiled kernels of :mod:`parametric.cutcell_kernels`; the numpy functions ``_split``,
+``_apertures`` and ``_moments`` here are their references. Measured by ``python -m
+phasetumour bench --solver parametric`` (800-vertex star, three other runs on the
+machine): 3.3 ms against 122 ms for the shapely clipping of
+:func:`parametric.cutcell_shapely.cut_cells_shapely` at :math:`h = 0.05`, 10 against 193 ms
+at :math:`h = 0.025`; 4 against 290 ms on the 792-vertex front of the alpha = 1,
+gamma = 0.1 ellipse at t = 19 (before the kernels). The clipping is kept as
 the readable reference: the two agree cell by cell to round-off (centroids of cells with a
 fraction above ``SLIVER``), and on polygons with edges along grid lines this module
 satisfies the divergence theorem on every cell where the clipping misses a quarter or half
@@ -59,6 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
+from . import cutcell_kernels as kernels
 from .curve import edge_normals
 
 __all__ = ["CutCells", "cut_cells", "validated"]
@@ -324,10 +328,10 @@ def cut_cells(vertices, h):
     q = (v - origin) / h
     q = np.where(np.abs(q - np.rint(q)) < SNAP, np.rint(q), q)
     v = origin + h * q  # the geometry is that of the snapped polygon
-    e, t0, t1, p0, p1 = _split(q)
+    e, t0, t1, p0, p1 = kernels.split(q, TINY)
     mid = 0.5 * (p0 + p1)
     ci, cj = np.floor(mid).astype(np.int64).T
-    area, mx, my = _moments(ci, cj, p0, p1, shape)
+    area, mx, my = kernels.moments(ci, cj, p0, p1, nx, ny)
 
     # A piece lying on a grid line goes to the cell on the polygon's side.
     nu = edge_normals(v)[e]
@@ -336,7 +340,7 @@ def cut_cells(vertices, h):
     ci, cj = ci - on_x, cj - on_y
     # The half-open rule counts a face piece lying on the boundary as open where the
     # polygon lies below (left of) it; that part of the face is the boundary piece instead.
-    ax, ay = _apertures(q, shape)
+    ax, ay = kernels.apertures(q, nx, ny)
     span = np.abs(p1 - p0)
     np.subtract.at(ax, (ci[on_x] + 1, cj[on_x]), span[on_x, 1])
     np.subtract.at(ay, (ci[on_y], cj[on_y] + 1), span[on_y, 0])

@@ -140,3 +140,32 @@ def test_a_sliver_cell_keeps_its_centroid_inside_it():
     k = np.argmin(geom.fraction)
     assert geom.fraction[k] < 1e-8
     assert np.abs(geom.centroid[k] - tip).max() < 1e-6 * h
+
+
+def test_kernels_match_their_numpy_references():
+    """The compiled sub-segments, apertures and moments against the numpy functions of
+    ``parametric.cutcell``, on polygons with and without edges along grid lines."""
+    from parametric import cutcell, cutcell_kernels
+
+    cases = [(star(300), 0.07), (star(97, centre=(0.31, -0.2)), 0.1)]
+    cases += list(random_polygons(40, seed=7, snapped=False))
+    cases += list(random_polygons(40, seed=8, snapped=True))
+    cases += list(GRID_ALIGNED.values())
+    for v, h in cases:
+        try:
+            v, h, origin, shape = cutcell.validated(v, h)
+        except ValueError:
+            continue
+        q = (v - origin) / h
+        q = np.where(np.abs(q - np.rint(q)) < cutcell.SNAP, np.rint(q), q)
+        mine = cutcell_kernels.split(q, cutcell.TINY)
+        theirs = cutcell._split(q)
+        for a, b in zip(mine, theirs):
+            assert a.shape == b.shape and np.array_equal(a, b)
+        e, t0, t1, p0, p1 = theirs
+        ci, cj = np.floor(0.5 * (p0 + p1)).astype(np.int64).T
+        for a, b in zip(cutcell_kernels.moments(ci, cj, p0, p1, *shape),
+                        cutcell._moments(ci, cj, p0, p1, shape)):
+            assert np.abs(a - b).max() < 1e-13
+        for a, b in zip(cutcell_kernels.apertures(q, *shape), cutcell._apertures(q, shape)):
+            assert a.shape == b.shape and np.abs(a - b).max() < 1e-13
