@@ -69,7 +69,7 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
-from . import multigrid as mg
+from . import kernels, multigrid as mg
 from .curve import vertex_normals
 from .cutcell import CutCells, cut_cells
 from .reconstruct import reconstruct
@@ -143,21 +143,19 @@ def _piece_offsets(geom, alpha):
     return np.maximum(d, -0.5 * alpha)
 
 
-def _diagonal_and_rhs(geom, alpha, g, f):
-    """Diagonal and right-hand side of the scheme, per kept cell."""
+def _robin_and_source(geom, alpha, g, f):
+    r"""Per boundary piece :math:`|p|/(\alpha + d_p)` and :math:`|p|\,\alpha g_p/(\alpha + d_p)`,
+    per kept cell :math:`f(\bar x_C)\,\theta_C h^2`."""
     alpha = float(alpha)
     if not alpha > 0:
         raise ValueError(f"alpha must be positive, got {alpha}")
     n = geom.n_cells
     w = geom.piece_length / (alpha + _piece_offsets(geom, alpha))
-    diag = geom.apertures.sum(axis=1) + np.bincount(geom.piece_cell, w, n)
     if callable(f):
         fc = np.broadcast_to(np.asarray(f(geom.centroid[:, 0], geom.centroid[:, 1]), float), (n,))
     else:
         fc = float(f)
-    gp = geom.vertex_data_at_pieces(g)
-    b = np.bincount(geom.piece_cell, w * alpha * gp, n) - fc * geom.fraction * geom.h**2
-    return diag, b
+    return w, w * alpha * geom.vertex_data_at_pieces(g), fc * geom.fraction * geom.h**2
 
 
 def assemble(geometry, alpha, g, f=1.0):
@@ -186,7 +184,9 @@ def assemble(geometry, alpha, g, f=1.0):
     b : ndarray
     """
     geom, n = geometry, geometry.n_cells
-    diag, b = _diagonal_and_rhs(geom, alpha, g, f)
+    w, wg, source = _robin_and_source(geom, alpha, g, f)
+    diag = geom.apertures.sum(axis=1) + np.bincount(geom.piece_cell, w, n)
+    b = np.bincount(geom.piece_cell, wg, n) - source
     a, nb, ap = geom.faces()
     rows = np.concatenate([a, nb, np.arange(n)])
     cols = np.concatenate([nb, a, np.arange(n)])
@@ -206,21 +206,13 @@ def _box_system(geom, alpha, g, f):
     nx, ny = geom.shape
     if min(geom.i.min(), geom.j.min()) < 1 or geom.i.max() > nx - 2 or geom.j.max() > ny - 2:
         raise AssertionError("a kept cell lies on the edge of its grid")
-    diag, b = _diagonal_and_rhs(geom, alpha, g, f)
-    box = geom.i * ny + geom.j
+    w, wg, source = _robin_and_source(geom, alpha, g, f)
     multigrid = _multigrid((nx, ny))
-    values = multigrid.fine_data
-    values[:] = 0.0
-    values[:, mg.CENTRE] = 1.0
-    ap = geom.apertures
-    for k, slot in enumerate((mg.WEST, mg.EAST, mg.SOUTH, mg.NORTH)):
-        values[box, slot] = -ap[:, k]
-    values[box, mg.CENTRE] = diag
-    active = multigrid.fine_active
-    active[:] = 0
-    active[box] = 1
-    rhs = np.zeros(nx * ny)
-    rhs[box] = b
+    rhs = np.empty(nx * ny)
+    kernels.load(ny, geom.i, geom.j, np.ascontiguousarray(geom.apertures), geom.piece_cell, w,
+                 wg, source,
+                 multigrid.fine_data.ravel(), multigrid.fine_active, rhs)
+    box = geom.i * ny + geom.j
     return multigrid, rhs, box
 
 

@@ -22,6 +22,37 @@ from phasetumour.core.jit import jit
 
 
 @jit
+def load(ny, i, j, apertures, piece_cell, robin, robin_rhs, source, data, active, rhs):
+    r"""Level 0 of a box of ``ny`` columns from the scheme of :mod:`parametric.bulk`:
+    ``data``, ``active`` and ``rhs`` over the box, identity rows off the kept cells.
+
+    Kept cell ``c`` at ``(i[c], j[c])`` gets :math:`-a_F` towards its neighbours, the
+    diagonal :math:`\sum_F a_F + \sum_p` ``robin`` and the right-hand side
+    :math:`\sum_p` ``robin_rhs`` :math:`-` ``source``, the sums over its boundary pieces
+    (``piece_cell``) taken in piece order, as :func:`numpy.bincount` does.
+    """
+    data[:] = 0.0
+    active[:] = 0
+    rhs[:] = 0.0
+    for m in range(rhs.size):
+        data[9 * m + 4] = 1.0
+    n = i.size
+    diag = np.zeros(n)
+    b = np.zeros(n)
+    for p in range(piece_cell.size):
+        diag[piece_cell[p]] += robin[p]
+        b[piece_cell[p]] += robin_rhs[p]
+    for c in range(n):
+        m = i[c] * ny + j[c]
+        k = 9 * m
+        a_w, a_e, a_s, a_n = apertures[c, 0], apertures[c, 1], apertures[c, 2], apertures[c, 3]
+        data[k + 1], data[k + 7], data[k + 3], data[k + 5] = -a_w, -a_e, -a_s, -a_n
+        data[k + 4] = (((a_w + a_e) + a_s) + a_n) + diag[c]
+        active[m] = 1
+        rhs[m] = b[c] - source[c]
+
+
+@jit
 def _coarsen_y(nx, ny, my, src, src_active, iy, wy, dst, dst_active):
     # dst = (I x Py)^T src (I x Py), rows of inactive source cells taken as zero: the
     # box (nx, ny) becomes (nx, my)

@@ -40,10 +40,6 @@ from . import kernels
 
 __all__ = ["BoxMultigrid", "as_pyamg", "coarse_size", "interpolation"]
 
-#: Positions of the west, south, centre, north and east values in a cell's 3 x 3 block.
-WEST, SOUTH, CENTRE, NORTH, EAST = 1, 3, 4, 5, 7
-
-
 def coarse_size(n):
     """Cells along one axis of the level below a box of ``n`` cells."""
     return (n - 2) // 3 + 4
