@@ -15,7 +15,9 @@ interpolation is the tensor product of the linear one along each axis,
 
 with zero rows on the decoupled cells, and the coarse operators are the Galerkin products
 :math:`A_{\ell+1} = P^T A_\ell P`, nine-point stencils on every level. A box of at most
-``max_coarse`` cells is inverted densely. Nothing depends on the polygon but the values,
+``max_coarse`` (25) cells is pseudo-inverted densely: a Galerkin product can be
+singular, where a thin part of the polygon leaves more active coarse cells than fine
+ones to tell them apart; Gauss-Seidel smooths such a level as well as any other. Nothing depends on the polygon but the values,
 so the levels are computed afresh for every solve and the grid may move with the polygon.
 
 Measured (CG preconditioned by one V(1,1)-cycle, forward then backward lexicographic
@@ -74,7 +76,7 @@ class BoxMultigrid:
         The coarsening stops at a box of at most this many cells.
     """
 
-    def __init__(self, shape, max_coarse=64):
+    def __init__(self, shape, max_coarse=25):
         shapes, tables = [tuple(int(s) for s in shape)], []
         while shapes[-1][0] * shapes[-1][1] > max_coarse:
             nx, ny = shapes[-1]

@@ -7,10 +7,10 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from parametric import bulk
+from parametric import bulk, kernels
 from parametric.curve import vertex_normals
 from parametric.cutcell import cut_cells
-from parametric.multigrid import as_pyamg, coarse_size, interpolation
+from parametric.multigrid import BoxMultigrid, as_pyamg, coarse_size, interpolation
 from parametric.reconstruct import reconstruct, reconstruct_reference
 
 ALPHA = 0.3
@@ -139,24 +139,33 @@ def test_fit_kernel_matches_numpy_reference():
         assert np.abs(mine - theirs).max() < 1e-11 * np.abs(theirs).max()
 
 
-def test_semidefinite_coarsest_level_is_pseudo_inverted():
-    # Found by a random search over ellipses: the Galerkin product on the coarsest box
-    # is singular (two active coarse cells interpolate to the same few fine ones).
+def test_semidefinite_coarse_levels():
+    # Found by a random search over ellipses: the Galerkin product on the 9 x 7 box is
+    # singular (two active coarse cells interpolate to the same few fine ones). It is
+    # smoothed by Gauss-Seidel, and pseudo-inverted when it is the coarsest.
     a, b, c = 1.1501993799440509, 0.5771065144539325, (-0.03561747277290766,
                                                        0.024889984448848643)
     t = np.linspace(0.0, 2.0 * np.pi, 200, endpoint=False)
     v = np.column_stack([c[0] + a * np.cos(t), c[1] + b * np.sin(t)])
-    multigrid, rhs, box = bulk._box_system(cut_cells(v, 0.05), 0.1, 1.0, 1.0)
-    multigrid.refresh()
-    last = multigrid.n_levels - 1
-    active = multigrid.active[multigrid.cell_offset[last]:].astype(bool)
-    coarsest = multigrid.matrix(last).toarray()[np.ix_(active, active)]
-    eigenvalues = np.linalg.eigvalsh(coarsest)
-    assert eigenvalues.min() < 1e-15 * eigenvalues.max()
-    r = np.random.default_rng(1).normal(size=rhs.size) * multigrid.fine_active
-    mine = multigrid.vcycle(r)
-    theirs = as_pyamg(multigrid).aspreconditioner(cycle="V").matvec(r)
-    assert np.abs(mine - theirs).max() < 1e-12 * np.abs(theirs).max()
-    u = np.zeros(rhs.size)
-    iterations, residual = multigrid.cg(rhs, u, 1e-10, 100)
-    assert residual <= 1e-10 and iterations <= 14
+    geom = cut_cells(v, 0.05)
+    for max_coarse in (25, 64):
+        multigrid, rhs, box = bulk._box_system(geom, 0.1, 1.0, 1.0)
+        multigrid = BoxMultigrid(multigrid.shapes[0], max_coarse=max_coarse)
+        kernels.load(geom.shape[1], geom.i, geom.j, np.ascontiguousarray(geom.apertures),
+                     geom.piece_cell, *bulk._robin_and_source(geom, 0.1, 1.0, 1.0),
+                     multigrid.data[:multigrid.data_offset[1]], multigrid.fine_active, rhs)
+        multigrid.refresh()
+        lev = multigrid.shapes.index((9, 7))
+        active = multigrid.active[multigrid.cell_offset[lev]:
+                                  multigrid.cell_offset[lev + 1]].astype(bool)
+        matrix = multigrid.matrix(lev).toarray()[np.ix_(active, active)]
+        eigenvalues = np.linalg.eigvalsh(matrix)
+        assert eigenvalues.min() < 1e-15 * eigenvalues.max()
+        assert (lev == multigrid.n_levels - 1) == (max_coarse == 64)
+        r = np.random.default_rng(1).normal(size=rhs.size) * multigrid.fine_active
+        mine = multigrid.vcycle(r)
+        theirs = as_pyamg(multigrid).aspreconditioner(cycle="V").matvec(r)
+        assert np.abs(mine - theirs).max() < 1e-12 * np.abs(theirs).max()
+        u = np.zeros(rhs.size)
+        iterations, residual = multigrid.cg(rhs, u, 1e-10, 100)
+        assert residual <= 1e-10 and iterations <= 14
