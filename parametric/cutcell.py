@@ -63,7 +63,7 @@ import numpy as np
 import shapely
 
 from . import cutcell_kernels as kernels
-from .curve import edge_normals
+from .curve import edge_normals, shifted
 
 __all__ = ["CutCells", "cut_cells", "validated"]
 
@@ -210,7 +210,7 @@ def _split(q):
     get that line's coordinate exactly.
     """
     n = len(q)
-    a, b = q, np.roll(q, -1, axis=0)
+    a, b = q, shifted(q, -1)
     d = b - a
     edges, ts, points = [np.arange(n), np.arange(n)], [np.zeros(n), np.ones(n)], [a, b]
     for axis in (0, 1):
@@ -241,7 +241,7 @@ def _crossings(q, axis):
     crossing in it and the sign: +1 where the polygon lies below (``axis = 0``) or to the
     left (``axis = 1``) of the crossing.
     """
-    a, b = q, np.roll(q, -1, axis=0)
+    a, b = q, shifted(q, -1)
     lo, hi = np.minimum(a[:, axis], b[:, axis]), np.maximum(a[:, axis], b[:, axis])
     first = np.floor(lo).astype(np.int64) + 1
     count = np.floor(hi).astype(np.int64) - first + 1
@@ -357,7 +357,7 @@ def cut_cells(vertices, h):
     ok = kept[ci, cj]
     e, t0, t1, nu, ci, cj = e[ok], t0[ok], t1[ok], nu[ok], ci[ok], cj[ok]
     tm = 0.5 * (t0 + t1)
-    dv = np.roll(v, -1, axis=0) - v
+    dv = shifted(v, -1) - v
     length = (t1 - t0) * np.hypot(dv[e, 0], dv[e, 1])
 
     x, y = origin[0] + (ki + 0.5) * h, origin[1] + (kj + 0.5) * h

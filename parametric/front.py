@@ -65,10 +65,10 @@ def front_matrix(X, b: float, dt: float):
         Lumped lengths :math:`L_j`.
     """
     ell = curve.edge_lengths(X)
-    ell_prev = np.roll(ell, 1)
+    ell_prev = curve.shifted(ell, 1)
     L = 0.5 * (ell + ell_prev)
     inv = b / ell
-    diag = L / dt + inv + np.roll(inv, 1)
+    diag = L / dt + inv + curve.shifted(inv, 1)
     return diag, -inv, L
 
 

@@ -39,7 +39,7 @@ _Z_MAX = np.sqrt(0.5)
 def _edge_curvature(X: np.ndarray) -> np.ndarray:
     """Mean of the three-point curvatures at the two ends of every edge."""
     k = curve.curvature(X)
-    return 0.5 * (k + np.roll(k, -1))
+    return 0.5 * (k + curve.shifted(k, -1))
 
 
 def _arc_points(P, Q, k, s):
@@ -129,7 +129,7 @@ def _cut_loops(X, vals, max_loop, min_vertices):
     kmax = min(int(max_loop), n // 2 - 2)
     if kmax < 2 or not curve.self_intersects(X):
         return X, vals, False
-    E = np.roll(X, -1, axis=0) - X
+    E = curve.shifted(X, -1) - X
     found = []
     idx = np.arange(n)
     for k in range(2, kmax + 1):
@@ -341,9 +341,9 @@ def redistribute(X, iterations: int = 1, values=(), *, relax: float = 0.5):
     vals = _as_values(values, len(X))
     for _ in range(int(iterations)):
         e = curve.edge_vectors(X)
-        ep = np.roll(e, 1, axis=0)
+        ep = curve.shifted(e, 1)
         l2 = np.hypot(e[:, 0], e[:, 1])
-        l1 = np.roll(l2, 1)
+        l1 = curve.shifted(l2, 1)
         theta = curve.turning_angles(X)
         k = np.abs(curve.curvature(X))
         ksign = np.sign(curve.curvature(X))
@@ -366,8 +366,8 @@ def redistribute(X, iterations: int = 1, values=(), *, relax: float = 0.5):
             fwd = np.clip(d / A2, 0.0, 1.0)
             bwd = np.clip(-d / A1, 0.0, 1.0)
             shape = (-1,) + (1,) * (v.ndim - 1)
-            new_vals.append(v + fwd.reshape(shape) * (np.roll(v, -1, axis=0) - v)
-                            + bwd.reshape(shape) * (np.roll(v, 1, axis=0) - v))
+            new_vals.append(v + fwd.reshape(shape) * (curve.shifted(v, -1) - v)
+                            + bwd.reshape(shape) * (curve.shifted(v, 1) - v))
         vals = new_vals
         X = X + move
     return (X, vals) if given else X
