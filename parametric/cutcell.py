@@ -41,9 +41,9 @@ boundary pieces: its moments are lost to round-off. A piece lying on a grid
 line belongs to the cell on the polygon's side, and the half-open rule's count of that face
 as open is taken back: it is boundary, not face.
 
-The cost is O(N + cells). The sub-segments, apertures and moments come from the
-compiled kernels of :mod:`parametric.cutcell_kernels`; the numpy functions ``_split``,
-``_apertures`` and ``_moments`` here are their references. Measured by ``python -m
+The cost is O(N + cells). The sub-segments, apertures, moments and kept cells come
+from the compiled kernels of :mod:`parametric.cutcell_kernels`; the numpy functions
+``_split``, ``_apertures``, ``_moments`` and ``_cells`` here are their references. Measured by ``python -m
 phasetumour bench --solver parametric`` (800-vertex star, three other runs on the
 machine): 3.3 ms against 122 ms for the shapely clipping of
 :func:`parametric.cutcell_shapely.cut_cells_shapely` at :math:`h = 0.05`, 10 against 193 ms
@@ -329,18 +329,33 @@ def cut_cells(vertices, h):
     q = np.where(np.abs(q - np.rint(q)) < SNAP, np.rint(q), q)
     v = origin + h * q  # the geometry is that of the snapped polygon
     e, t0, t1, p0, p1 = kernels.split(q, TINY)
-    mid = 0.5 * (p0 + p1)
-    ci, cj = np.floor(mid).astype(np.int64).T
+    ci, cj = np.floor(0.5 * (p0 + p1)).astype(np.int64).T
     area, mx, my = kernels.moments(ci, cj, p0, p1, nx, ny)
+    ax, ay = kernels.apertures(q, nx, ny)
+    fields = kernels.cells(v, float(origin[0]), float(origin[1]), h, nx, ny, e, t0, t1, p0,
+                           p1, area, mx, my, ax, ay, edge_normals(v), SLIVER)
+    return CutCells(h=h, origin=origin, shape=shape, n_vertices=len(v),
+                    **dict(zip(FIELDS, fields)))
 
+
+#: The fields of :class:`CutCells` that :func:`_cells` and :func:`kernels.cells` return.
+FIELDS = ("i", "j", "x", "y", "fraction", "centroid", "apertures", "index", "piece_cell",
+          "piece_edge", "piece_length", "piece_midpoint", "piece_normal", "piece_weights")
+
+
+def _cells(v, origin, h, shape, e, t0, t1, p0, p1, area, mx, my, ax, ay, normals):
+    """The kept cells and their boundary pieces from the sub-segments, the moments and the
+    apertures (``ax``, ``ay`` changed in place), in the order of :data:`FIELDS`: the
+    reference of :func:`parametric.cutcell_kernels.cells`."""
+    nx, ny = shape
+    ci, cj = np.floor(0.5 * (p0 + p1)).astype(np.int64).T
     # A piece lying on a grid line goes to the cell on the polygon's side.
-    nu = edge_normals(v)[e]
+    nu = normals[e]
     on_x = (p0[:, 0] == p1[:, 0]) & (p0[:, 0] == np.floor(p0[:, 0])) & (nu[:, 0] > 0)
     on_y = (p0[:, 1] == p1[:, 1]) & (p0[:, 1] == np.floor(p0[:, 1])) & (nu[:, 1] > 0)
     ci, cj = ci - on_x, cj - on_y
     # The half-open rule counts a face piece lying on the boundary as open where the
     # polygon lies below (left of) it; that part of the face is the boundary piece instead.
-    ax, ay = kernels.apertures(q, nx, ny)
     span = np.abs(p1 - p0)
     np.subtract.at(ax, (ci[on_x] + 1, cj[on_x]), span[on_x, 1])
     np.subtract.at(ay, (ci[on_y], cj[on_y] + 1), span[on_y, 0])
@@ -383,9 +398,5 @@ def cut_cells(vertices, h):
     ay *= pad[1:-1, :-1] & pad[1:-1, 1:]
     apertures = np.column_stack([ax[ki, kj], ax[ki + 1, kj], ay[ki, kj], ay[ki, kj + 1]])
 
-    return CutCells(
-        h=h, origin=origin, shape=shape, i=ki, j=kj, x=x, y=y,
-        fraction=fraction[ki, kj], centroid=centroid, apertures=apertures, index=index,
-        piece_cell=piece_cell, piece_edge=e, piece_length=length,
-        piece_midpoint=mid, piece_normal=nu,
-        piece_weights=np.column_stack([1.0 - tm, tm]), n_vertices=len(v))
+    return (ki, kj, x, y, fraction[ki, kj], centroid, apertures, index, piece_cell, e, length,
+            mid, nu, np.column_stack([1.0 - tm, tm]))

@@ -151,3 +151,119 @@ def moments(ci, cj, p0, p1, nx, ny):
             mx[i, j] += acc_x
             my[i, j] += 0.5 * acc
     return area, mx, my
+
+
+@jit
+def cells(v, ox, oy, h, nx, ny, e, t0, t1, p0, p1, area, mx, my, ax, ay, normals, sliver):
+    r"""The kept cells and their boundary pieces from the sub-segments, moments and
+    apertures (see :func:`parametric.cutcell._cells`, the reference: the same steps,
+    array by array). ``ax`` and ``ay`` are changed in place.
+
+    Returns
+    -------
+    ki, kj, x, y, fraction, centroid, apertures, index, piece_cell, piece_edge,
+    piece_length, piece_midpoint, piece_normal, piece_weights
+    """
+    m = e.size
+    ci = np.empty(m, dtype=np.int64)
+    cj = np.empty(m, dtype=np.int64)
+    cut = np.zeros((nx, ny), dtype=np.bool_)
+    for s in range(m):
+        i = int(np.floor(0.5 * (p0[s, 0] + p1[s, 0])))
+        j = int(np.floor(0.5 * (p0[s, 1] + p1[s, 1])))
+        # a piece lying on a grid line goes to the cell on the polygon's side, and the
+        # part of the face the half-open rule counted as open is boundary instead
+        if (p0[s, 0] == p1[s, 0] and p0[s, 0] == np.floor(p0[s, 0])
+                and normals[e[s], 0] > 0):
+            i -= 1
+            ax[i + 1, j] -= abs(p1[s, 1] - p0[s, 1])
+        elif (p0[s, 1] == p1[s, 1] and p0[s, 1] == np.floor(p0[s, 1])
+                and normals[e[s], 1] > 0):
+            j -= 1
+            ay[i, j + 1] -= abs(p1[s, 0] - p0[s, 0])
+        ci[s], cj[s] = i, j
+        cut[i, j] = True
+    for i in range(nx + 1):
+        for j in range(ny):
+            ax[i, j] = min(max(ax[i, j], 0.0), 1.0)
+    for i in range(nx):
+        for j in range(ny + 1):
+            ay[i, j] = min(max(ay[i, j], 0.0), 1.0)
+    grid_fraction = np.empty((nx, ny))
+    index = np.full((nx, ny), -1, dtype=np.int64)
+    n = 0
+    for i in range(nx):
+        for j in range(ny):
+            a = area[i, j] if cut[i, j] else np.rint(area[i, j])
+            grid_fraction[i, j] = min(max(a, 0.0), 1.0)
+            if grid_fraction[i, j] > 0.0:
+                index[i, j] = n
+                n += 1
+    ki = np.empty(n, dtype=np.int64)
+    kj = np.empty(n, dtype=np.int64)
+    x = np.empty(n)
+    y = np.empty(n)
+    fraction = np.empty(n)
+    centroid = np.empty((n, 2))
+    apertures = np.empty((n, 4))
+    for i in range(nx):
+        for j in range(ny):
+            c = index[i, j]
+            if c < 0:
+                continue
+            ki[c], kj[c] = i, j
+            x[c], y[c] = ox + (i + 0.5) * h, oy + (j + 0.5) * h
+            fraction[c] = grid_fraction[i, j]
+            if cut[i, j]:
+                lx = min(max(mx[i, j] / area[i, j], 0.0), 1.0)
+                ly = min(max(my[i, j] / area[i, j], 0.0), 1.0)
+                centroid[c, 0], centroid[c, 1] = ox + h * (i + lx), oy + h * (j + ly)
+            else:
+                centroid[c, 0], centroid[c, 1] = x[c], y[c]
+            # a face is open only between two kept cells
+            apertures[c, 0] = ax[i, j] if i > 0 and index[i - 1, j] >= 0 else 0.0
+            apertures[c, 1] = ax[i + 1, j] if i + 1 < nx and index[i + 1, j] >= 0 else 0.0
+            apertures[c, 2] = ay[i, j] if j > 0 and index[i, j - 1] >= 0 else 0.0
+            apertures[c, 3] = ay[i, j + 1] if j + 1 < ny and index[i, j + 1] >= 0 else 0.0
+    # a piece whose cell has zero area (round-off at a corner) is dropped with it
+    k = 0
+    for s in range(m):
+        if index[ci[s], cj[s]] >= 0:
+            k += 1
+    piece_cell = np.empty(k, dtype=np.int64)
+    piece_edge = np.empty(k, dtype=np.int64)
+    length = np.empty(k)
+    mid = np.empty((k, 2))
+    nu = np.empty((k, 2))
+    weights = np.empty((k, 2))
+    nv = v.shape[0]
+    k = 0
+    for s in range(m):
+        c = index[ci[s], cj[s]]
+        if c < 0:
+            continue
+        ed = e[s]
+        b = ed + 1 if ed + 1 < nv else 0
+        dx, dy = v[b, 0] - v[ed, 0], v[b, 1] - v[ed, 1]
+        tm = 0.5 * (t0[s] + t1[s])
+        piece_cell[k], piece_edge[k] = c, ed
+        length[k] = (t1[s] - t0[s]) * np.hypot(dx, dy)
+        mid[k, 0], mid[k, 1] = v[ed, 0] + tm * dx, v[ed, 1] + tm * dy
+        nu[k, 0], nu[k, 1] = normals[ed, 0], normals[ed, 1]
+        weights[k, 0], weights[k, 1] = 1.0 - tm, tm
+        k += 1
+    # a sliver's moments are lost to round-off: the centroid of its pieces instead
+    total = np.zeros(n)
+    sx = np.zeros(n)
+    sy = np.zeros(n)
+    for p in range(k):
+        c = piece_cell[p]
+        if fraction[c] < sliver:
+            total[c] += length[p]
+            sx[c] += length[p] * mid[p, 0]
+            sy[c] += length[p] * mid[p, 1]
+    for c in range(n):
+        if fraction[c] < sliver:
+            centroid[c, 0], centroid[c, 1] = sx[c] / total[c], sy[c] / total[c]
+    return (ki, kj, x, y, fraction, centroid, apertures, index, piece_cell, piece_edge,
+            length, mid, nu, weights)

@@ -143,14 +143,20 @@ def test_a_sliver_cell_keeps_its_centroid_inside_it():
 
 
 def test_kernels_match_their_numpy_references():
-    """The compiled sub-segments, apertures and moments against the numpy functions of
-    ``parametric.cutcell``, on polygons with and without edges along grid lines."""
+    """The compiled sub-segments, apertures, moments and kept cells against the numpy
+    functions of ``parametric.cutcell``, on polygons with and without edges along grid
+    lines."""
     from parametric import cutcell, cutcell_kernels
 
     cases = [(star(300), 0.07), (star(97, centre=(0.31, -0.2)), 0.1)]
     cases += list(random_polygons(40, seed=7, snapped=False))
     cases += list(random_polygons(40, seed=8, snapped=True))
     cases += list(GRID_ALIGNED.values())
+    h = 0.01  # the sliver of test_a_sliver_cell_keeps_its_centroid_inside_it
+    tip = np.array([0.003, -1.0 - h + round(1.0 / h + 1) * h - 3e-9 * h])
+    cases.append((np.array([[-1, -1], [-0.6, -1], [-0.6, 0.5], tip, [0.6, 0.5], [0.6, 1],
+                            [-1, 1]]), h))
+    slivers = 0
     for v, h in cases:
         try:
             v, h, origin, shape = cutcell.validated(v, h)
@@ -167,5 +173,19 @@ def test_kernels_match_their_numpy_references():
         for a, b in zip(cutcell_kernels.moments(ci, cj, p0, p1, *shape),
                         cutcell._moments(ci, cj, p0, p1, shape)):
             assert np.abs(a - b).max() < 1e-13
-        for a, b in zip(cutcell_kernels.apertures(q, *shape), cutcell._apertures(q, shape)):
+        apertures = cutcell._apertures(q, shape)
+        for a, b in zip(cutcell_kernels.apertures(q, *shape), apertures):
             assert a.shape == b.shape and np.abs(a - b).max() < 1e-13
+        area, mx, my = cutcell._moments(ci, cj, p0, p1, shape)
+        v = origin + h * q
+        args = (e, t0, t1, p0, p1, area, mx, my)
+        mine = cutcell_kernels.cells(v, origin[0], origin[1], h, *shape, *args,
+                                     *(a.copy() for a in apertures), edge_normals(v),
+                                     cutcell.SLIVER)
+        theirs = cutcell._cells(v, origin, h, shape, *args, *(a.copy() for a in apertures),
+                                edge_normals(v))
+        for name, a, b in zip(cutcell.FIELDS, mine, theirs):
+            assert a.shape == b.shape, name
+            assert np.array_equal(a, b, equal_nan=True), name
+        slivers += int((mine[4] < cutcell.SLIVER).any())
+    assert slivers >= 1
