@@ -53,6 +53,35 @@ def load(ny, i, j, apertures, piece_cell, robin, robin_rhs, source, data, active
 
 
 @jit
+def transfer(origin_x, origin_y, h, index, u, x, y, out):
+    r"""``out[c]``: the bilinear interpolation at ``(x[c], y[c])`` of the values ``u`` of
+    the kept cells of another grid of the same ``h`` (lower-left corner ``origin``, kept
+    cell numbers ``index``), its weights renormalised over the kept cells among the four
+    nearest centres; zero where none is kept. A starting guess for CG."""
+    nx, ny = index.shape
+    for c in range(x.size):
+        fx = (x[c] - origin_x) / h - 0.5
+        fy = (y[c] - origin_y) / h - 0.5
+        i0, j0 = int(np.floor(fx)), int(np.floor(fy))
+        tx, ty = fx - i0, fy - j0
+        total = 0.0
+        weight = 0.0
+        for di in range(2):
+            i = i0 + di
+            if i < 0 or i >= nx:
+                continue
+            wx = tx if di else 1.0 - tx
+            for dj in range(2):
+                j = j0 + dj
+                if j < 0 or j >= ny or index[i, j] < 0:
+                    continue
+                w = wx * (ty if dj else 1.0 - ty)
+                total += w * u[index[i, j]]
+                weight += w
+        out[c] = total / weight if weight > 0.0 else 0.0
+
+
+@jit
 def _coarsen_y(nx, ny, my, src, src_active, iy, wy, dst, dst_active):
     # dst = (I x Py)^T src (I x Py), rows of inactive source cells taken as zero: the
     # box (nx, ny) becomes (nx, my)

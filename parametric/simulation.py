@@ -73,9 +73,9 @@ class ParametricStepper:
     def _robin_data(self, kappa):
         return self.model.Q - self.model.beta * kappa
 
-    def _solve(self, X, kappa):
+    def _solve(self, X, kappa, start=None):
         solution = bulk.solve(X, self.model.alpha, self._robin_data(kappa), f=1.0,
-                              h=self.config.h_bulk)
+                              h=self.config.h_bulk, start=start)
         for part in TIMED[:4]:
             self.timings[part] += getattr(solution, f"{part}_seconds")
         self.last["pressure_iterations"] = getattr(solution, "iterations", 0)
@@ -113,7 +113,7 @@ class ParametricStepper:
             raise SimulationError(
                 f"the tissue has shrunk to area {area:.3g} at t = {t:g}, fewer than "
                 f"{MIN_CELLS} cells of the bulk grid (h_bulk = {self.config.h_bulk:g})")
-        solution = self._solve(X_new, kappa)
+        solution = self._solve(X_new, kappa, start=state.solution)
         state.t, state.step, state.X, state.kappa = t, state.step + 1, X_new, kappa
         state.u, state.solution = solution.vertex_u, solution
 

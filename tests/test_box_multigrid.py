@@ -169,3 +169,43 @@ def test_semidefinite_coarse_levels():
         u = np.zeros(rhs.size)
         iterations, residual = multigrid.cg(rhs, u, 1e-10, 100)
         assert residual <= 1e-10 and iterations <= 14
+
+
+def transfer_reference(old, u, x, y):
+    """Bilinear interpolation of the kept cells' values, renormalised over the kept
+    ones among the four nearest centres (the reference of kernels.transfer)."""
+    fx, fy = (x - old.origin[0]) / old.h - 0.5, (y - old.origin[1]) / old.h - 0.5
+    i0, j0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
+    total, weight = np.zeros(x.size), np.zeros(x.size)
+    for di in (0, 1):
+        for dj in (0, 1):
+            i, j = i0 + di, j0 + dj
+            inside = (i >= 0) & (i < old.shape[0]) & (j >= 0) & (j < old.shape[1])
+            cell = np.where(inside, old.index[np.clip(i, 0, old.shape[0] - 1),
+                                              np.clip(j, 0, old.shape[1] - 1)], -1)
+            w = np.where(cell >= 0, (fx - i0 if di else 1 - (fx - i0))
+                         * (fy - j0 if dj else 1 - (fy - j0)), 0.0)
+            total += w * u[np.maximum(cell, 0)]
+            weight += w
+    return np.where(weight > 0, total / np.where(weight > 0, weight, 1.0), 0.0)
+
+
+def test_warm_start_from_a_moved_polygon():
+    v = star(600)
+    g = robin(v)
+    previous = bulk.solve(v, ALPHA, g, h=0.04)
+    moved = 1.0005 * v + np.array([0.0004, -0.0002])  # a time step; the grid moves too
+    cold = bulk.solve(moved, ALPHA, g, h=0.04)
+    warm = bulk.solve(moved, ALPHA, g, h=0.04, start=previous)
+    assert not np.allclose(cold.geometry.origin, previous.geometry.origin)
+    assert warm.iterations < cold.iterations
+    assert np.abs(warm.u_fv - cold.u_fv).max() < 1e-8 * np.abs(cold.u_fv).max()
+    assert np.abs(warm.vertex_u - cold.vertex_u).max() < 1e-8 * np.abs(cold.u_fv).max()
+    # the guess: the kernel against the numpy reference, on cells the old grid does
+    # and does not cover
+    guess = bulk._guess(cold.geometry, previous)
+    reference = transfer_reference(previous.geometry, previous.u_fv, cold.x, cold.y)
+    assert np.abs(guess - reference).max() < 1e-13
+    assert np.median(np.abs(guess - cold.u_fv)) < 1e-2 * np.abs(cold.u_fv).max()
+    with pytest.raises(ValueError, match="h ="):
+        bulk.solve(moved, ALPHA, g, h=0.05, start=previous)
