@@ -69,7 +69,8 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
-from . import kernels, multigrid as mg
+from . import multigrid as mg
+from .multigrid import levels
 from .curve import vertex_normals
 from .cutcell import CutCells, cut_cells
 from .reconstruct import reconstruct
@@ -209,7 +210,7 @@ def _box_system(geom, alpha, g, f):
     w, wg, source = _robin_and_source(geom, alpha, g, f)
     multigrid = _multigrid((nx, ny))
     rhs = np.empty(nx * ny)
-    kernels.load(ny, geom.i, geom.j, np.ascontiguousarray(geom.apertures), geom.piece_cell, w,
+    levels.load(ny, geom.i, geom.j, np.ascontiguousarray(geom.apertures), geom.piece_cell, w,
                  wg, source,
                  multigrid.fine_data.ravel(), multigrid.fine_active, rhs)
     box = geom.i * ny + geom.j
@@ -235,7 +236,7 @@ def _guess(geom, start):
     if old.h != geom.h:
         raise ValueError(f"start was solved with h = {old.h:g}, not {geom.h:g}")
     out = np.empty(geom.n_cells)
-    kernels.transfer(float(old.origin[0]), float(old.origin[1]), old.h, old.index,
+    levels.transfer(float(old.origin[0]), float(old.origin[1]), old.h, old.index,
                      np.ascontiguousarray(start.u_fv, dtype=float), geom.x, geom.y, out)
     return out
 
@@ -267,7 +268,7 @@ def solve(vertices, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=500,
     start : BulkSolution, optional
         A solution on a nearby polygon with the same ``h`` (the previous time step's):
         CG starts from its values interpolated onto the new cells
-        (:func:`parametric.kernels.transfer`) instead of zero. The stopping rule is the
+        (:func:`parametric.multigrid.levels.transfer`) instead of zero. The stopping rule is the
         same, so the result is the same to ``tol``; from zero CG takes about 12
         iterations, from the previous step's pressure about 9.
 

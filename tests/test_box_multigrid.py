@@ -7,7 +7,8 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from parametric import bulk, kernels
+from parametric import bulk
+from parametric.multigrid import levels
 from parametric.curve import vertex_normals
 from parametric.cutcell import cut_cells
 from parametric.multigrid import BoxMultigrid, as_pyamg, coarse_size, interpolation
@@ -151,7 +152,7 @@ def test_semidefinite_coarse_levels():
     for max_coarse in (25, 64):
         multigrid, rhs, box = bulk._box_system(geom, 0.1, 1.0, 1.0)
         multigrid = BoxMultigrid(multigrid.shapes[0], max_coarse=max_coarse)
-        kernels.load(geom.shape[1], geom.i, geom.j, np.ascontiguousarray(geom.apertures),
+        levels.load(geom.shape[1], geom.i, geom.j, np.ascontiguousarray(geom.apertures),
                      geom.piece_cell, *bulk._robin_and_source(geom, 0.1, 1.0, 1.0),
                      multigrid.data[:multigrid.data_offset[1]], multigrid.fine_active, rhs)
         multigrid.refresh()
@@ -173,7 +174,7 @@ def test_semidefinite_coarse_levels():
 
 def transfer_reference(old, u, x, y):
     """Bilinear interpolation of the kept cells' values, renormalised over the kept
-    ones among the four nearest centres (the reference of kernels.transfer)."""
+    ones among the four nearest centres (the reference of levels.transfer)."""
     fx, fy = (x - old.origin[0]) / old.h - 0.5, (y - old.origin[1]) / old.h - 0.5
     i0, j0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
     total, weight = np.zeros(x.size), np.zeros(x.size)

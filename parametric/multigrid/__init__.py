@@ -17,8 +17,9 @@ with zero rows on the decoupled cells, and the coarse operators are the Galerkin
 :math:`A_{\ell+1} = P^T A_\ell P`, nine-point stencils on every level. A box of at most
 ``max_coarse`` (25) cells is pseudo-inverted densely: a Galerkin product can be
 singular, where a thin part of the polygon leaves more active coarse cells than fine
-ones to tell them apart; Gauss-Seidel smooths such a level as well as any other. Nothing depends on the polygon but the values,
-so the levels are computed afresh for every solve and the grid may move with the polygon.
+ones to tell them apart; Gauss-Seidel smooths such a level as well as any other.
+Nothing depends on the polygon but the values, so the levels are computed afresh for
+every solve and the grid may move with the polygon.
 
 Measured (CG preconditioned by one V(1,1)-cycle, forward then backward lexicographic
 Gauss-Seidel, to a relative residual of :math:`10^{-10}` on the Jacobi-scaled system;
@@ -29,8 +30,8 @@ Coarsening by two with bilinear interpolation needs 8-9 iterations, but its Gale
 operators have 21-25 points, which made the products three times and the cycles twice
 as dear. Two sweeps a side (V(2,2)) need 8-9 iterations for about the same work.
 
-The compiled kernels are in :mod:`parametric.kernels`; :func:`as_pyamg` gives pyamg the
-same levels, and its V-cycle is the reference of the compiled one.
+The compiled kernels are in :mod:`.levels` and :mod:`.cycle`; :func:`as_pyamg` gives
+pyamg the same levels, and its V-cycle is the reference of the compiled one.
 """
 
 import numpy as np
@@ -38,7 +39,7 @@ import scipy.sparse as sp
 from pyamg.multilevel import MultilevelSolver
 from pyamg.relaxation.smoothing import change_smoothers
 
-from . import kernels
+from . import cycle, levels
 
 __all__ = ["BoxMultigrid", "as_pyamg", "coarse_size", "interpolation"]
 
@@ -143,11 +144,11 @@ class BoxMultigrid:
 
     def refresh(self):
         """Coarse levels, active cells and the coarsest inverse from level 0."""
-        kernels.galerkin(*self._levels, self.data, self.active, self._half,
+        levels.galerkin(*self._levels, self.data, self.active, self._half,
                          self._half_active)
-        kernels.prepare(self.nx, self.ny, self.cell_offset, self.row_offset, self.data,
+        levels.prepare(self.nx, self.ny, self.cell_offset, self.row_offset, self.data,
                         self.active, self.inverse, self._lo, self._hi)
-        self.coarse_inverse = kernels.coarse_inverse(self.nx, self.ny, self.cell_offset,
+        self.coarse_inverse = levels.coarse_inverse(self.nx, self.ny, self.cell_offset,
                                                      self.data_offset, self.data,
                                                      self.active)
 
@@ -155,13 +156,13 @@ class BoxMultigrid:
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
         n = self.cell_offset[1]
         self._bs[:n] = b
-        kernels.vcycle(*self._cycle, self._xs, self._bs, self._work,
+        cycle.vcycle(*self._cycle, self._xs, self._bs, self._work,
                        np.zeros(self.ny[0] + 8))
         return self._xs[:n].copy()
 
     def cg(self, rhs, u, rtol, maxiter):
-        """Preconditioned CG in place on ``u``; see :func:`parametric.kernels.pcg`."""
-        return kernels.pcg(*self._cycle, rhs, u, float(rtol), int(maxiter), self._xs,
+        """Preconditioned CG in place on ``u``; see :func:`parametric.multigrid.cycle.pcg`."""
+        return cycle.pcg(*self._cycle, rhs, u, float(rtol), int(maxiter), self._xs,
                            self._bs)
 
     def matrix(self, lev):
