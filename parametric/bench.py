@@ -6,8 +6,8 @@ Three measurements, in one invocation so that their timings compare:
 2. the alpha = 0.1, beta = 1 ellipse (tip splitting) to t = 1, each at the scenario's
    own dt, vertex count and h_bulk, reporting vertices, bulk cells (inside and cut),
    median seconds per step and the mean split of a step between cut-cell geometry,
-   assembly, AMG + CG solve, reconstruction of the vertex values, the Dziuk front step
-   and the spacing control (with the self-intersection test);
+   assembly, the solve (multigrid levels and CG), reconstruction of the vertex values,
+   the Dziuk front step and the spacing control (with the self-intersection test);
 3. the radial case for a few steps at h_bulk = 0.1, 0.05, 0.025, 0.0125: cells, seconds
    per step, the growth per halving and the fitted exponent p of time ~ cells^p (the aim
    is p <= 1: linear in the inside and cut cells);
