@@ -70,9 +70,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import multigrid as mg
-from .multigrid import levels
 from .curve import vertex_normals
 from .cutcell import CutCells, cut_cells
+from .multigrid import levels
 from .reconstruct import reconstruct
 
 __all__ = ["BulkSolution", "assemble", "solve", "reconstruct", "default_h"]
@@ -197,7 +197,8 @@ def assemble(geometry, alpha, g, f=1.0):
 
 @lru_cache(maxsize=8)
 def _multigrid(shape):
-    """The box multigrid of a grid of ``shape`` cells (kept: the shape recurs)."""
+    """The box multigrid of a grid of ``shape`` cells, kept: the shape recurs from one
+    step to the next, and every solve overwrites its values."""
     return mg.BoxMultigrid(shape)
 
 
@@ -210,9 +211,8 @@ def _box_system(geom, alpha, g, f):
     w, wg, source = _robin_and_source(geom, alpha, g, f)
     multigrid = _multigrid((nx, ny))
     rhs = np.empty(nx * ny)
-    levels.load(ny, geom.i, geom.j, np.ascontiguousarray(geom.apertures), geom.piece_cell, w,
-                 wg, source,
-                 multigrid.fine_data.ravel(), multigrid.fine_active, rhs)
+    levels.load(ny, geom.i, geom.j, np.ascontiguousarray(geom.apertures), geom.piece_cell,
+                w, wg, source, multigrid.fine_data.ravel(), multigrid.fine_active, rhs)
     box = geom.i * ny + geom.j
     return multigrid, rhs, box
 
