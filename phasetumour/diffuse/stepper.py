@@ -10,7 +10,7 @@ The state after every step is consistent: :math:`u` is the pressure of the curre
 """
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -28,15 +28,25 @@ from .topology import total_curvature
 
 @dataclass
 class State:
-    """Fields on the current grid at time ``t`` after ``step`` steps."""
+    """Fields on the current grid at time ``t`` after ``step`` steps.
+
+    ``kappa_tilde`` is the curvature extension :math:`\\tilde\\kappa` of ``curv_ext``
+    (zero without beta), which the run file stores as ``kappa``; ``margin`` is each cell's
+    distance to a coarser leaf.
+    """
 
     t: float
     step: int
     grid: object
     phi: np.ndarray
     u: np.ndarray
-    kappa: np.ndarray
+    kappa_tilde: np.ndarray
     margin: np.ndarray = field(repr=False)
+
+    def take(self, other):
+        """Become ``other``, every field at once (once all of them are computed)."""
+        for f in fields(self):
+            setattr(self, f.name, getattr(other, f.name))
 
 
 class PhaseFieldStepper:
@@ -114,9 +124,9 @@ class PhaseFieldStepper:
         start = time.perf_counter()
         dt = self.control.size(state.t, t_stop)
         phi = self.allen_cahn.step(state.grid, state.phi, state.u, dt)
-        kappa = state.kappa
+        kappa = state.kappa_tilde
         if self.model.beta > 0:
-            kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa, dt)
+            kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa_tilde, dt)
         self.timings["allen_cahn"] += time.perf_counter() - start
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
         self.last["ac_residual"] = self.allen_cahn.last_residual
@@ -131,14 +141,15 @@ class PhaseFieldStepper:
         if np.any(new.margin[np.abs(new.phi) < 1.0] < self.guard):
             self.regrid(new)
         self._solve_pressure(new)
-        state.__dict__.update(new.__dict__)
+        state.take(new)
 
     def regrid(self, state):
         """Move all fields of ``state`` to a quadtree adapted to its interface."""
         start = time.perf_counter()
         grid = grid_for_phase(self.levels, state.grid, state.phi, self.buffer)
         move = Transfer(state.grid, grid)
-        state.phi, state.u, state.kappa = move(state.phi), move(state.u), move(state.kappa)
+        state.phi, state.u = move(state.phi), move(state.u)
+        state.kappa_tilde = move(state.kappa_tilde)
         # The first solve on the new grid starts from the pressure before its masking:
         # the masked one is far from the solution next to the band (residual 11 times
         # that of a zero start, measured on the merging settings).
@@ -155,7 +166,7 @@ class PhaseFieldStepper:
             self.pressure.set_grid(state.grid)
         start = self._warm_start if self._warm_start is not None else state.u
         self._warm_start = None
-        state.u, info = self.pressure.solve(state.phi, state.kappa, start)
+        state.u, info = self.pressure.solve(state.phi, state.kappa_tilde, start)
         self.timings["pressure_setup"] += info.setup_seconds
         self.timings["pressure_solve"] += info.solve_seconds
         self.last["pressure_iterations"] = info.iterations
@@ -194,4 +205,4 @@ class PhaseFieldStepper:
         """Arrays of a snapshot: cell centres and sizes, phi and u."""
         g = state.grid
         return {"x": g.x, "y": g.y, "h": g.h, "phi": state.phi, "u": state.u,
-                "kappa": state.kappa}
+                "kappa": state.kappa_tilde}
