@@ -100,9 +100,11 @@ def test_disc_matches_radial_solution():
     g = model.Q - model.beta * (-1.0 / R)  # Q - beta kappa, kappa = -1/R
     sol = bulk.solve(circle(1024, R), model.alpha, g, f=1.0, h=0.05)
     exact_boundary = radial_pressure(R, R, model)
-    assert np.abs(sol.vertex_u - exact_boundary).max() < 1e-3
-    assert np.abs(sol.u - radial_pressure(np.hypot(sol.x, sol.y), R, model)).max() < 1e-3
-    assert np.abs(sol.boundary_u - exact_boundary).max() < 1e-3
+    # Regression guards on the measured 1.12e-4 (vertices), 1.14e-4 (cells) and 2.68e-4
+    # (boundary pieces) at h = 0.05; the order of the scheme is the star tests' business.
+    assert np.abs(sol.vertex_u - exact_boundary).max() < 1.2e-4
+    assert np.abs(sol.u - radial_pressure(np.hypot(sol.x, sol.y), R, model)).max() < 1.2e-4
+    assert np.abs(sol.boundary_u - exact_boundary).max() < 3e-4
     assert sol.vertex_u.shape == (1024,) and sol.h == 0.05
 
 

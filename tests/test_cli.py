@@ -172,15 +172,29 @@ def test_out_under_a_regular_file(tmp_path, capsys, scenario):
     assert blocker.read_text() == "not a directory\n"
 
 
-def test_out_read_only_directory(tmp_path, capsys, scenario):
-    if os.geteuid() == 0:
-        pytest.skip("running as root: chmod does not stop root from writing")
+def test_out_read_only_directory(tmp_path, capsys, scenario, monkeypatch):
     ro = tmp_path / "read-only"
     ro.mkdir()
     ro.chmod(0o555)
+    if os.access(ro, os.W_OK):
+        # root (as CI runs) or a file system that ignores the mode: the operating system
+        # is asked through these two calls, so let them answer as for a read-only one
+        import phasetumour.core.outputs as outputs
+
+        real_access, real_mkdir = os.access, Path.mkdir
+        inside = lambda p: Path(p) == ro or ro in Path(p).parents  # noqa: E731
+
+        def access(path, mode, *args, **kwargs):
+            return False if inside(path) and mode & os.W_OK else real_access(path, mode)
+
+        def mkdir(self, *args, **kwargs):
+            if inside(self) and self != ro:
+                raise PermissionError(13, "Permission denied", str(self))
+            return real_mkdir(self, *args, **kwargs)
+
+        monkeypatch.setattr(outputs.os, "access", access)
+        monkeypatch.setattr(Path, "mkdir", mkdir)
     try:
-        if os.access(ro, os.W_OK):
-            pytest.skip("this file system ignores the read-only mode")
         refuse(capsys, ["run", scenario, *TINY, "--out", ro], str(ro))
         refuse(capsys, ["run", scenario, *TINY, "--out", ro / "sub"], str(ro / "sub"))
         assert list(ro.iterdir()) == []

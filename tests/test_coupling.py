@@ -76,7 +76,9 @@ def test_paper_coupling_leaves_the_obstacle_inside_the_tissue_below_its_bound(co
     history = {k: memory.column(k) for k in ("t", "u_min")}
     bound = job.stepper.allen_cahn.bulk_bound
     grid, phi = state.grid, state.phi
-    # cells with |phi| < 1 against the band of a sin profile: pi epsilon |Gamma|
+    # cells with |phi| < 1 against the band of a sin profile, pi epsilon |Gamma|: a cell
+    # partly in the band counts whole, at most one cell of width h on either side, so
+    # the two differ by at most 2 h |Gamma|, a fraction 2 h / (pi epsilon) = 0.19
     band = float(grid.area[np.abs(phi) < 1].sum())
     expected = np.pi * 0.1 * 2 * np.pi * memory.column("radius")[-1]
     print(f"{coupling}: u_min {history['u_min'].min():.3f} (bound {bound:.3f}), "
@@ -91,7 +93,7 @@ def test_paper_coupling_leaves_the_obstacle_inside_the_tissue_below_its_bound(co
     else:
         assert bound == -np.inf and warnings(scenario, history) == []
         assert history["u_min"].min() < -0.4  # the same pressure, and phi stays 1 under it
-        assert band == pytest.approx(expected, rel=0.15)
+        assert band == pytest.approx(expected, rel=2 * 0.03 / (np.pi * 0.1))
 
 
 def test_run_and_show_warn_when_the_paper_coupling_passes_its_bulk_bound(tmp_path, capsys):

@@ -44,6 +44,8 @@ def test_radial_cases(name):
     u_exact = radial_pressure(R, R, model)
     u_error = np.abs(state.u - u_exact).max() / abs(u_exact)
     print(f"{name}: radius error {radius_error:.2e}, boundary pressure error {u_error:.2e}")
+    # Regression guards at the tests' coarse settings (dt = 5e-3, h_bulk = 0.1), above the
+    # largest measured over the eight cases: 7.4e-4 (radius) and 9.6e-3 (boundary pressure).
     assert radius_error < 2e-3
     assert u_error < 1e-2
 

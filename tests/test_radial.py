@@ -76,4 +76,6 @@ def test_pressure_along_a_ray(radial_run):
     error = np.abs(state.u[ray] - exact).max() / np.abs(exact).max()
     print(f"{scenario.name}: pressure error along the ray {error:.2e} ({ray.sum()} cells)")
     assert ray.sum() > 30
-    assert error < 0.05
+    # Regression guards just above the measured 3.71e-2 (the paper coupling's O(beta)
+    # inconsistency, docs/design.md 3.6) and 2.29e-3 (beta = 0): what docs/accuracy.md quotes.
+    assert error < {"radial-a1-b0.1": 0.04, "radial-a1-g0.1": 0.0025}[scenario.name]

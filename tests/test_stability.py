@@ -78,6 +78,10 @@ def test_n2_mode_grows_below_and_decays_above_the_threshold(alpha):
     late = t >= 4.0
     rate = np.polyfit(t[late], np.log(b[late]), 1)[0]
     print(f"alpha = {alpha}: fitted rate {rate:+.5f}, predicted {predicted:+.5f}")
+    # The sign is the exact fact (stab:N2). The band is a regression guard: measured
+    # +0.00742 against +0.00758 (alpha = 0.65) and -0.00456 against -0.00595 (0.68) at
+    # dt = 0.1, h_bulk = 0.1, 128 vertices and amplitude 0.05, where the nonlinear terms
+    # and the grid both show.
     assert np.sign(rate) == np.sign(predicted)
     assert (b[-1] > b[0]) == (predicted > 0)
     assert abs(rate - predicted) < 2e-3
