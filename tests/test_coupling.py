@@ -4,27 +4,18 @@ The paper's coupling misses the radial solution by several per cent when beta = 
 the consistent one must not, and it must conserve mass to the sharp-interface balance.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from phasetumour.core.model import Model, radial_radius
-from phasetumour.core.timeloop import run
-from phasetumour.core.trackers import MemoryTracker
-from phasetumour.scenario import load_scenario
-from phasetumour.simulation import prepare
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+from shipped import RUNS, run_in_memory
 
 
-def history(name, t_end=None):
-    scenario = load_scenario(RUNS / f"{name}.toml", t_end=t_end)
-    job = prepare(scenario)
-    memory = MemoryTracker(job.stepper)
-    state, reason = run(job.stepper, scenario.output.t_end, [memory], state=job.state)
-    assert reason == "done"
-    return scenario, memory
+def history(name, t_end=None, overrides=()):
+    result = run_in_memory(name, overrides, t_end)
+    assert result.reason == "done"
+    return result.scenario, result.memory
 
 
 def radius_error(name):
@@ -68,13 +59,11 @@ def test_paper_coupling_leaves_the_obstacle_inside_the_tissue_below_its_bound(co
     overrides = [f"phase_field.coupling={coupling}", "phase_field.epsilon=0.1",
                  "phase_field.h_fine=0.03", "phase_field.h_interior=0.1",
                  "phase_field.dt=0.002"]
-    scenario = load_scenario(RUNS / "radial-a0.1-b0.1.toml", overrides=overrides, t_end=0.1)
-    job = prepare(scenario)
-    memory = MemoryTracker(job.stepper)
-    state, reason = run(job.stepper, 0.1, [memory], state=job.state)
-    assert reason == "done"
+    result = run_in_memory("radial-a0.1-b0.1", overrides, t_end=0.1)
+    assert result.reason == "done"
+    scenario, state, memory = result.scenario, result.state, result.memory
     history = {k: memory.column(k) for k in ("t", "u_min")}
-    bound = job.stepper.allen_cahn.bulk_bound
+    bound = result.stepper.allen_cahn.bulk_bound
     grid, phi = state.grid, state.phi
     # cells with |phi| < 1 against the band of a sin profile, pi epsilon |Gamma|: a cell
     # partly in the band counts whole, at most one cell of width h on either side, so
@@ -110,3 +99,24 @@ def test_run_and_show_warn_when_the_paper_coupling_passes_its_bulk_bound(tmp_pat
     assert "coupling = \"consistent\"" in capsys.readouterr().err
     assert main(argv + coarse + ["--set", "phase_field.coupling=consistent"]) == 0
     assert capsys.readouterr().err == ""
+
+
+def _mass_residual(name, t_end=0.5, since=0.2):
+    """Mean |d|Omega|/dt - (Q|Gamma| - |Omega| + gamma oint kappa)| over [since, t_end],
+    relative to the mean of the right-hand side."""
+    scenario, memory = history(name, t_end=t_end)
+    late = memory.column("t") >= since
+    return (np.abs(memory.column("mass_residual")[late]).mean()
+            / np.abs(memory.column("mass_rhs")[late]).mean())
+
+
+def test_with_beta_the_consistent_coupling_keeps_the_sharp_mass_balance_the_paper_one_not():
+    """The ellipse with alpha = 1, beta = 0.1 (epsilon = 0.075). In the sharp model beta
+    drops out of the mass balance; the paper's diffuse Robin term does not integrate
+    the curvature to kappa (docs/design.md 3.6), so its diffuse model does not keep the
+    sharp balance. Measured over [0.2, 0.5]: 9.7e-2 (paper), 6.5e-4 (consistent)."""
+    paper = _mass_residual("ellipse-a1-b0.1")
+    consistent = _mass_residual("ellipse-a1-b0.1-consistent")
+    print(f"mass residual: paper {paper:.2e}, consistent {consistent:.2e}")
+    assert consistent < 2e-3  # regression guard, the order of the time-stepping error
+    assert paper > 50 * consistent

@@ -3,7 +3,6 @@
 images, have the size their figures ask for), plus their refusals."""
 
 import shutil
-from pathlib import Path
 
 import contourpy
 import numpy as np
@@ -16,7 +15,9 @@ from phasetumour.graphics import fields
 from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+from shipped import RUNS
+
+
 SOURCE = RUNS / "radial-a1-b0.1.toml"
 COMMON = ["--t-end", "0.02", "--set", "output.snapshot_every=0.01", "--quiet"]
 PHASE_FIELD = ["--set", "phase_field.h_fine=0.05", "--set", "phase_field.epsilon=0.15",

@@ -7,7 +7,6 @@ tissue, 8 for the complement, so a diagonal contact never counts as a join and n
 cuts off a hole).
 """
 
-from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
@@ -16,7 +15,9 @@ from phasetumour.commands.cli import main
 from phasetumour.core.runfile import read_run
 from phasetumour.graphics.fields import finest_raster
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+from shipped import RUNS
+
+
 COARSE = ["--t-end", "1.5", "--set", "output.snapshot_every=0.1",
           "--set", "phase_field.epsilon=0.1", "--set", "phase_field.h_fine=0.033",
           "--set", "phase_field.h_interior=0.125", "--set", "phase_field.dt=0.004",

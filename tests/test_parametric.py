@@ -7,7 +7,6 @@ h_bulk = 0.05; the largest boundary-pressure error 9.6e-3 and 8.3e-3.
 """
 
 import json
-from pathlib import Path
 
 import h5py
 import numpy as np
@@ -15,16 +14,18 @@ import pytest
 import shapely
 
 from parametric import curve
+from parametric.settings import ParametricConfig
 from parametric.simulation import ParametricStepper
 from phasetumour.commands.cli import main
 from phasetumour.core.model import Model, radial_pressure, radial_radius
 from phasetumour.core.timeloop import run
 from phasetumour.core.trackers import MemoryTracker
-from parametric.settings import ParametricConfig
 from phasetumour.scenario import load_scenario
 from phasetumour.simulation import prepare
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+from shipped import RUNS, run_in_memory
+
+
 T_END = 0.5
 COARSE = ["solver=parametric", "parametric.dt=0.005", "parametric.h_bulk=0.1"]
 RADIAL = ["radial-a1-b0.1", "radial-a0.1-b0.1", "radial-a1-b1", "radial-a0.1-b1",
@@ -33,12 +34,10 @@ RADIAL = ["radial-a1-b0.1", "radial-a0.1-b0.1", "radial-a1-b1", "radial-a0.1-b1"
 
 @pytest.mark.parametrize("name", RADIAL)
 def test_radial_cases(name):
-    scenario = load_scenario(RUNS / f"{name}.toml", overrides=COARSE, t_end=T_END)
+    result = run_in_memory(name, COARSE, T_END)
+    assert result.reason == "done"
+    scenario, state, memory = result.scenario, result.state, result.memory
     model = Model(**scenario.model)
-    job = prepare(scenario)
-    memory = MemoryTracker(job.stepper)
-    state, reason = run(job.stepper, scenario.output.t_end, [memory], state=job.state)
-    assert reason == "done"
     R = radial_radius(state.t, scenario.initial["radius"], model)
     radius_error = abs(memory.column("radius")[-1] - R) / R
     u_exact = radial_pressure(R, R, model)

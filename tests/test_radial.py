@@ -5,18 +5,12 @@ t = 0.5 the pressure along the ray y = 0 within 5 % (of max |u|) of u(r) inside 
 interface layer.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from phasetumour.core.model import Model, radial_pressure, radial_radius
-from phasetumour.core.timeloop import run
-from phasetumour.core.trackers import MemoryTracker
-from phasetumour.scenario import load_scenario
-from phasetumour.simulation import prepare
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+from shipped import run_in_memory
 
 
 class FineBandWatch:
@@ -39,12 +33,9 @@ class FineBandWatch:
 
 @pytest.fixture(scope="module", params=["radial-a1-b0.1", "radial-a1-g0.1"])
 def radial_run(request):
-    scenario = load_scenario(RUNS / f"{request.param}.toml")
-    job = prepare(scenario)
-    memory, watch = MemoryTracker(job.stepper), FineBandWatch(job.stepper)
-    state, reason = run(job.stepper, scenario.output.t_end, [memory, watch], state=job.state)
-    assert reason == "done"
-    return scenario, job.stepper, state, memory, watch
+    result = run_in_memory(request.param, trackers=[FineBandWatch])
+    assert result.reason == "done"
+    return result.scenario, result.stepper, result.state, result.memory, result.trackers[0]
 
 
 def test_interface_never_leaves_the_fine_band(radial_run):

@@ -2,7 +2,6 @@
 exactly, accuracy against the exact radius, and the explicit pressure-velocity limit of
 the paper's coupling that bounds it."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,12 +10,10 @@ from phasetumour.commands.cli import main
 from phasetumour.core.model import Model, radial_radius
 from phasetumour.core.runfile import read_run
 from phasetumour.core.timeloop import run
-from phasetumour.core.trackers import MemoryTracker
 from phasetumour.diffuse.timestep import StepControl, step_bound
 from phasetumour.scenario import ScenarioError, load_scenario
-from phasetumour.simulation import prepare
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+from shipped import RUNS, run_in_memory
 
 
 def test_control_scales_the_step_to_the_change_of_phi_within_its_bounds():
@@ -102,13 +99,9 @@ def _oscillation(coupling, ratio):
     overrides = [f"phase_field.epsilon={eps}", f"phase_field.h_fine={eps / 3.2}",
                  "phase_field.h_interior=0.05", f"phase_field.dt={ratio * alpha * eps}",
                  f"phase_field.coupling={coupling}"]
-    scenario = load_scenario(RUNS / "radial-a0.1-b0.1.toml", overrides=overrides,
-                             t_end=0.15)
-    job = prepare(scenario)
-    memory = MemoryTracker(job.stepper)
-    _, reason = run(job.stepper, 0.15, [memory], state=job.state)
-    assert reason == "done"
-    radius = memory.column("radius")
+    result = run_in_memory("radial-a0.1-b0.1", overrides, t_end=0.15)
+    assert result.reason == "done"
+    radius = result.column("radius")
     first, second = np.diff(radius), np.diff(radius, 2)
     half = second.size // 2
     return np.abs(second[half:]).max() / np.abs(first[half:]).max()

@@ -109,6 +109,9 @@ def measure(scenario, t_start=0.0, quiet=False):
     product = float(np.median(clock.products)) if clock.products else clock.product_seconds()
     result = {"cells": int(np.median(clock.cells)), "steps": steps,
               "seconds_per_step": float(np.median(clock.seconds)),
+              # the split is a mean over the steps (regrids included), so it adds up to
+              # at most the mean step, not the median
+              "mean_seconds_per_step": float(np.mean(clock.seconds)),
               "split": {k: timings[k] / steps for k in PARTS},
               "split_work_units": {k: timings[k] / steps / product for k in PARTS},
               "product_seconds": product,
@@ -208,8 +211,8 @@ def main(json_output=False, t_end=None, quiet=False, plot_path=None):
         plot(plot_path, rows, exponent, work)
         print(f"wrote {plot_path}")
     if json_output:
-        keys = ("cells", "steps", "seconds_per_step", "work_units_per_step", "split",
-                "split_work_units", "radius_error")
+        keys = ("cells", "steps", "seconds_per_step", "mean_seconds_per_step",
+                "work_units_per_step", "split", "split_work_units", "radius_error")
         print(json.dumps({
             **{k: {key: r[key] for key in keys if key in r} for k, r in grids.items()},
             "work_units": {k: {key: r[key] for key in keys if key in r}
