@@ -70,3 +70,19 @@ def test_pressure_along_a_ray(radial_run):
     # Regression guards just above the measured 3.71e-2 (the paper coupling's O(beta)
     # inconsistency, docs/design.md 3.6) and 2.29e-3 (beta = 0): what docs/accuracy.md quotes.
     assert error < {"radial-a1-b0.1": 0.04, "radial-a1-g0.1": 0.0025}[scenario.name]
+
+
+@pytest.mark.parametrize("name", ["radial-a0.1-b0.1-consistent", "radial-a0.1-g0.1"])
+def test_alpha_small_cases_at_the_papers_epsilon(name):
+    """alpha = 0.1 at the paper's epsilon = 0.01 (83k cells), the first 100 steps: the
+    velocity u / alpha magnifies the diffuse-interface error in u tenfold, and these are
+    the cases the README's table quotes at -0.20 % and -0.21 % at t = 0.5. Measured at
+    t = 0.05: -2.8e-4 and -2.6e-4; the bound is a regression guard."""
+    result = run_in_memory(name, t_end=0.05)
+    assert result.reason == "done"
+    model = Model(**result.scenario.model)
+    t = result.column("t")
+    exact = radial_radius(t, result.scenario.initial["radius"], model)
+    error = (result.column("radius") - exact) / exact
+    print(f"{name}: radius error at t = {t[-1]:g}: {error[-1]:+.2e}")
+    assert np.abs(error).max() < 5e-4
