@@ -1,0 +1,73 @@
+"""The house: imports run one way (docs/design.md 8.3). commands -> simulation ->
+{diffuse, parametric, graphics} -> core -> {grid, shapes, scenario}; neither solver's
+wing imports the other, and the shared core imports no wing."""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _imports(path):
+    """Absolute names of the modules a file imports (relative imports resolved)."""
+    package = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+    if path.name != "__init__.py":
+        package = package.rpartition(".")[0]
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = package.split(".")
+            if node.level:
+                base = base[:len(base) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module
+            names.add(module)
+            names.update(f"{module}.{alias.name}" for alias in node.names)
+    return names
+
+
+def _modules(folder):
+    return sorted((ROOT / folder).rglob("*.py"))
+
+
+FORBIDDEN = {
+    "parametric": ("phasetumour.diffuse", "phasetumour.grid", "phasetumour.graphics",
+                   "phasetumour.commands"),
+    "phasetumour/diffuse": ("parametric", "phasetumour.graphics", "phasetumour.commands"),
+    "phasetumour/core": ("parametric", "phasetumour.diffuse", "phasetumour.graphics",
+                         "phasetumour.commands", "phasetumour.simulation"),
+    "phasetumour/scenario": ("parametric", "phasetumour.diffuse", "phasetumour.graphics",
+                             "phasetumour.commands", "phasetumour.simulation"),
+    "phasetumour/grid": ("parametric", "phasetumour.diffuse", "phasetumour.graphics",
+                         "phasetumour.commands", "phasetumour.simulation"),
+}
+
+
+@pytest.mark.parametrize("folder", FORBIDDEN)
+def test_imports_run_one_way(folder):
+    bad = [(path.relative_to(ROOT).as_posix(), name)
+           for path in _modules(folder) for name in _imports(path)
+           if any(name == f or name.startswith(f + ".") for f in FORBIDDEN[folder])]
+    assert bad == []
+
+
+def test_a_parametric_run_loads_no_phase_field_numerics():
+    code = ("import sys\n"
+            "from phasetumour.scenario import load_scenario\n"
+            "from phasetumour.simulation import prepare\n"
+            f"s = load_scenario({str(ROOT / 'runs' / 'radial-a1-b0.1.toml')!r}, "
+            "overrides=['solver=parametric'])\n"
+            "prepare(s)\n"
+            "print(sorted(m for m in sys.modules if m.startswith(('phasetumour.diffuse.', "
+            "'phasetumour.grid'))))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    # the registry imports the phase-field wing's settings (its scenario table), nothing else
+    assert out.strip() == "['phasetumour.diffuse.settings']"
