@@ -6,7 +6,7 @@ the two agree. Kernels work in place and take no Python objects, so numba caches
 
 import numpy as np
 
-from ..core.jit import jit
+from ..core.jit import jit, unsigned
 
 
 @jit
@@ -32,11 +32,11 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alp
     for i in range(n):
         zi = 0.5 * (1.0 + phi[i])
         total = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
+        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
             j = indices[k]
             if j == i:
                 continue
-            c = 0.5 * (zi + 0.5 * (1.0 + phi[j])) * weight[k]
+            c = 0.5 * (zi + 0.5 * (1.0 + phi[unsigned(j)])) * weight[k]
             data[k] = -c
             total += c
         d = c_delta * (1.0 - phi[i] * phi[i])
@@ -56,7 +56,7 @@ def allen_cahn_inverse_diagonal(indptr, weight, area, mass, diffusion, out):
     :math:`m = \varepsilon/\Delta t - b/\varepsilon`."""
     for i in range(indptr.size - 1):
         total = area[i] * mass
-        for k in range(indptr[i], indptr[i + 1]):
+        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
             total += diffusion * weight[k]
         out[i] = 1.0 / total
 
@@ -87,10 +87,10 @@ def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omeg
     for sweep in range(maxiter):
         change = 0.0
         for r in range(rows.size):
-            i = rows[r]
+            i = unsigned(rows[r])
             s = source[i]
-            for k in range(indptr[i], indptr[i + 1]):
-                s += diffusion * weight[k] * phi[indices[k]]
+            for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+                s += diffusion * weight[k] * phi[unsigned(indices[k])]
             old = phi[i]
             new = old + omega * (s * inverse[i] - old)
             new = min(1.0, max(-1.0, new))
@@ -118,8 +118,8 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
     largest = 0.0
     for i in range(indptr.size - 1):
         s = source[i]
-        for k in range(indptr[i], indptr[i + 1]):
-            s += diffusion * weight[k] * phi[indices[k]]
+        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+            s += diffusion * weight[k] * phi[unsigned(indices[k])]
         rho = abs(min(1.0, max(-1.0, s * inverse[i])) - phi[i])
         residual[i] = rho
         largest = max(largest, rho)
@@ -132,8 +132,8 @@ def dilate(indptr, indices, mask, out):
     for i in range(indptr.size - 1):
         hit = mask[i]
         if not hit:
-            for k in range(indptr[i], indptr[i + 1]):
-                if mask[indices[k]]:
+            for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+                if mask[unsigned(indices[k])]:
                     hit = True
                     break
         out[i] = hit

@@ -18,7 +18,7 @@ pass over the finest cells instead of a raster of the band's bounding box
 import numpy as np
 
 from ..core.errors import SimulationError
-from ..core.jit import jit
+from ..core.jit import jit, unsigned
 
 
 @jit
@@ -66,8 +66,8 @@ def euler_blocks(indptr, indices, level, i, j, phi, finest):
     for c in range(n_cells):
         sign = phi[c] > 0.0
         edge = False
-        for k in range(indptr[c], indptr[c + 1]):
-            if (phi[indices[k]] > 0.0) != sign:
+        for k in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
+            if (phi[unsigned(indices[k])] > 0.0) != sign:
                 edge = True
                 break
         if not edge:

@@ -10,7 +10,7 @@ pyamg's own cycle on the same levels (:func:`phasetumour.diffuse.multigrid.refer
 
 import numpy as np
 
-from ...core.jit import jit
+from ...core.jit import jit, unsigned
 
 
 @jit
@@ -25,7 +25,7 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
     n0 = sizes[0]
     for i in range(n0):
         flag = 0
-        for k in range(indptr[i], indptr[i + 1]):
+        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
             if indices[k] != i and data[k] != 0.0:
                 flag = 1
                 break
@@ -35,7 +35,7 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
         p0, q0 = c0 + lev, cell_offset[lev + 1] + lev + 1
         e0, e1 = nnz_offset[lev + 1], nnz_offset[lev + 2]
         nc = sizes[lev + 1]
-        for k in range(e0, e1):
+        for k in range(unsigned(e0), unsigned(e1)):
             data[k] = 0.0
         for I in range(nc):
             active[c1 + I] = 0
@@ -48,8 +48,8 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
                 continue
             # an inactive column of an active row holds zero (the matrix is symmetric
             # and inactive rows are the identity), so no test per entry
-            for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-                data[e0 + entry_map[f0 + k]] += data[f0 + k]
+            for k in range(unsigned(f0 + indptr[p0 + i]), unsigned(f0 + indptr[p0 + i + 1])):
+                data[unsigned(e0 + entry_map[k])] += data[k]
         for I in range(nc):
             if not active[c1 + I]:
                 for k in range(indptr[q0 + I], indptr[q0 + I + 1]):
@@ -77,9 +77,9 @@ def inverse_diagonal(sizes, cell_offset, nnz_offset, indptr, indices, data, out)
     for lev in range(sizes.size):
         c0, p0, e0 = cell_offset[lev], cell_offset[lev] + lev, nnz_offset[lev]
         for i in range(sizes[lev]):
-            for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-                if indices[e0 + k] == i:
-                    out[c0 + i] = 1.0 / data[e0 + k]
+            for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
+                if indices[k] == i:
+                    out[c0 + i] = 1.0 / data[k]
 
 
 @jit
@@ -91,8 +91,8 @@ def _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, 
         if not active[c0 + i]:
             continue
         s = b[c0 + i]
-        for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-            s -= data[e0 + k] * x[c0 + indices[e0 + k]]
+        for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
+            s -= data[k] * x[unsigned(c0 + indices[k])]
         x[c0 + i] += s * inverse[c0 + i]
 
 
@@ -128,8 +128,8 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, la
             if not active[c0 + i]:
                 continue
             r = b[c0 + i]
-            for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-                r -= data[e0 + k] * x[c0 + indices[e0 + k]]
+            for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
+                r -= data[k] * x[unsigned(c0 + indices[k])]
             b[c1 + aggregate[c0 + i]] += omega * r
     c0 = cell_offset[last]
     n = sizes[last]
@@ -155,8 +155,8 @@ def _matvec(indptr, indices, data, active, x, y):
             y[i] = x[i]
             continue
         s = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            s += data[k] * x[indices[k]]
+        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+            s += data[k] * x[unsigned(indices[k])]
         y[i] = s
 
 
