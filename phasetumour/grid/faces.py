@@ -4,11 +4,14 @@ A face joins leaf ``a`` (west or south) to leaf ``b`` (east or north). On a leve
 the fine side has two faces of half length against one coarse cell; the two-point
 flux across such a hanging face uses the distance between the centres' projections on
 the face normal, ``3h/4`` for a fine cell of size ``h/2`` against one of size ``h``.
+Faces are found from the leaves' sorted Morton keys alone (:func:`build_faces`).
 """
 
 from dataclasses import dataclass
 
 import numpy as np
+
+from .morton import morton_key
 
 
 @dataclass(frozen=True)
@@ -42,82 +45,52 @@ class Stencil:
     diag: np.ndarray
 
 
-def _lookup_tables(level, i, j, base_level, max_level):
-    """Per level a dense map (i, j) -> leaf index, -1 for an internal node, -2 absent."""
-    tables = {}
-    for lev in range(base_level, max_level + 1):
-        n = 1 << lev
-        tables[lev] = np.full((n, n), -2, dtype=np.int64)
-    leaf = np.arange(level.size)
-    for lev in range(max_level, base_level - 1, -1):
-        sel = level == lev
-        tables[lev][i[sel], j[sel]] = leaf[sel]
-        if lev > base_level:
-            # Every node at this level makes its parent internal.
-            half = (1 << lev) // 2
-            parent = (tables[lev] != -2).reshape(half, 2, half, 2).any(axis=(1, 3))
-            tables[lev - 1][parent] = -1
-    return tables
+def leaf_at(morton, fi, fj):
+    """The leaf containing the finest-lattice cell ``(fi, fj)``: the leaves tile the box
+    in Morton order, each covering the keys from its own on."""
+    return np.searchsorted(morton, morton_key(fi, fj), side="right") - 1
 
 
-def build_faces(level, i, j, box, base_level, max_level):
-    """List every face between leaves, each once."""
-    tables = _lookup_tables(level, i, j, base_level, max_level)
+def build_faces(level, i, j, morton, box, max_level):
+    """List every face between leaves, each once, from the leaves' sorted Morton keys.
+
+    Each leaf looks across each of its four sides at the finest-lattice cell next to its
+    first corner there and finds the leaf holding it (:func:`leaf_at`). A neighbour of
+    its own level gives a face, listed by the west or south cell; a coarser neighbour
+    (one level up, the tree being 2:1 balanced) gives a hanging face of half the coarse
+    length, listed by the fine cell; a finer neighbour lists the faces itself. Memory and
+    time go with the number of leaves, not with the finest lattice.
+    """
     h = 2.0 * box / np.left_shift(1, level)
-    a_list, b_list, len_list, dist_list, axis_list = [], [], [], [], []
-
-    def emit(a, b, length, dist, axis):
-        a_list.append(a)
-        b_list.append(b)
-        len_list.append(length)
-        dist_list.append(dist)
-        axis_list.append(np.full(a.size, axis, dtype=np.int8))
-
+    span = np.left_shift(1, max_level - level)
+    n = 1 << max_level
+    fi, fj = i * span, j * span  # the leaf's lower-left finest cell
     leaf = np.arange(level.size)
-    for lev in range(base_level, max_level + 1):
-        sel = level == lev
-        if not sel.any():
-            continue
-        n = 1 << lev
-        li, lj, idx, hl = i[sel], j[sel], leaf[sel], h[sel]
-        table = tables[lev]
-        for axis, (di, dj) in enumerate(((1, 0), (0, 1))):
-            # Same-level and fine-side faces, looking east / north.
-            ni, nj = li + di, lj + dj
-            ok = (ni < n) & (nj < n)
-            code = np.full(li.size, -2, dtype=np.int64)
-            code[ok] = table[ni[ok], nj[ok]]
-            same = code >= 0
-            emit(idx[same], code[same], hl[same], hl[same], axis)
-            for sign in (1, -1):
-                # Coarse side of a level jump: the neighbour is split into children.
-                ni, nj = li + sign * di, lj + sign * dj
-                ok = (ni >= 0) & (nj >= 0) & (ni < n) & (nj < n)
-                code = np.full(li.size, -2, dtype=np.int64)
-                code[ok] = table[ni[ok], nj[ok]]
-                split = code == -1
-                if not split.any():
-                    continue
-                fine = tables[lev + 1]
-                ci, cj = 2 * ni[split], 2 * nj[split]
-                if sign == 1:
-                    near = (ci, cj)  # west/south children touch the coarse cell
-                else:
-                    near = (ci + di, cj + dj)
-                for t in (0, 1):
-                    kids = fine[near[0] + t * dj, near[1] + t * di]
-                    coarse = idx[split]
-                    hh = hl[split]
-                    if sign == 1:
-                        emit(coarse, kids, hh / 2, 0.75 * hh, axis)
-                    else:
-                        emit(kids, coarse, hh / 2, 0.75 * hh, axis)
-    faces = Faces(a=np.concatenate(a_list), b=np.concatenate(b_list),
-                  length=np.concatenate(len_list), dist=np.concatenate(dist_list),
-                  axis=np.concatenate(axis_list))
-    if faces.a.size and (faces.a.min() < 0 or faces.b.min() < 0):
-        raise AssertionError("unbalanced quadtree: a hanging face has no leaf")
-    return faces
+    a_list, b_list, len_list, dist_list, axis_list = [], [], [], [], []
+    for axis in (0, 1):
+        for sign in (1, -1):
+            if axis == 0:
+                ni, nj = (fi + span, fj) if sign == 1 else (fi - 1, fj)
+            else:
+                ni, nj = (fi, fj + span) if sign == 1 else (fi, fj - 1)
+            inside = (ni >= 0) & (ni < n) & (nj >= 0) & (nj < n)
+            c = leaf[inside]
+            other = leaf_at(morton, ni[inside], nj[inside])
+            jump = level[c] - level[other]
+            if np.any(jump > 1):
+                raise AssertionError("unbalanced quadtree: a face joins leaves two levels apart")
+            same = (jump == 0) & (sign == 1)
+            hanging = jump == 1
+            for keep, length, dist in ((same, h[c], h[c]), (hanging, h[c], 1.5 * h[c])):
+                west, east = (c[keep], other[keep]) if sign == 1 else (other[keep], c[keep])
+                a_list.append(west)
+                b_list.append(east)
+                len_list.append(length[keep])
+                dist_list.append(dist[keep])
+                axis_list.append(np.full(west.size, axis, dtype=np.int8))
+    return Faces(a=np.concatenate(a_list), b=np.concatenate(b_list),
+                 length=np.concatenate(len_list), dist=np.concatenate(dist_list),
+                 axis=np.concatenate(axis_list))
 
 
 def build_stencil(faces, n_cells):

@@ -86,11 +86,15 @@ def _decode(keys, level):
 
 
 def _families(i, j, level):
-    """Keys of the four siblings of every cell (i, j) at ``level``, unique."""
+    """Keys of the four siblings of every cell (i, j) at ``level``, unique and sorted."""
+    if level == 0:
+        return np.zeros(min(np.size(i), 1), dtype=np.int64)
     n = 1 << level
-    i0, j0 = i & ~1, j & ~1
+    # the distinct parents first: a quarter of the keys to make unique
+    parents = np.unique((i >> 1) * (n >> 1) + (j >> 1))
+    i0, j0 = 2 * (parents // (n >> 1)), 2 * (parents % (n >> 1))
     keys = np.concatenate([(i0 + di) * n + (j0 + dj) for di in (0, 1) for dj in (0, 1)])
-    return np.unique(keys)
+    return np.sort(keys)
 
 
 def _children(keys, level):
@@ -183,7 +187,7 @@ def build_quadtree(box, base_level, max_level, rules):
     level, i, j, morton = level[order], i[order], j[order], morton[order]
     h = 2.0 * box / np.left_shift(1, level)
     x, y = -box + (i + 0.5) * h, -box + (j + 0.5) * h
-    faces = build_faces(level, i, j, box, base_level, max_level)
+    faces = build_faces(level, i, j, morton, box, max_level)
     stencil = build_stencil(faces, level.size)
     return Quadtree(box=float(box), max_level=max_level, level=level, i=i, j=j, x=x, y=y,
                     h=h, area=h * h, morton=morton, faces=faces, stencil=stencil,
