@@ -32,11 +32,12 @@ def _with_neighbours(stencil, mask):
     return out
 
 
-def _by_colour(grid, rows):
-    """``rows`` colour by colour (:mod:`phasetumour.grid.colouring`): red-black on the
-    uniform band, so consecutive updates never depend on each other. Measured on the
-    merging settings: 12 sweeps a step against 21 in Morton order."""
-    return rows[np.argsort(grid.colour[rows], kind="stable")]
+def _by_colour(grid, swept):
+    """The cells of the mask ``swept`` colour by colour (:mod:`phasetumour.grid.colouring`):
+    red-black on the uniform band, so consecutive updates never depend on each other.
+    Measured on the merging settings: 12 sweeps a step against 21 in Morton order."""
+    order = grid.by_colour
+    return order[swept[order]]
 
 
 class TimeStepError(ValueError):
@@ -145,7 +146,7 @@ class AllenCahn:
         residual = np.empty(grid.n_cells)
         sweeps = 0
         for _ in range(self.max_rounds):
-            rows = _by_colour(grid, np.flatnonzero(swept))
+            rows = _by_colour(grid, swept)
             done, change = projected_sor_rows(st.indptr, st.indices, st.weight, source,
                                               inverse, diffusion, omega, self.tol,
                                               self.maxiter - sweeps, rows, phi)

@@ -8,6 +8,7 @@ reaches numba.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -75,9 +76,18 @@ class Quadtree:
         return np.left_shift(1, self.max_level - self.level)
 
     def on_boundary(self):
-        """Mask of leaves touching the boundary of the box."""
+        """Mask of leaves touching the boundary of the box (computed once per grid)."""
+        return self._boundary
+
+    @cached_property
+    def _boundary(self):
         n = np.left_shift(1, self.level)
         return (self.i == 0) | (self.j == 0) | (self.i == n - 1) | (self.j == n - 1)
+
+    @cached_property
+    def by_colour(self):
+        """The cells colour by colour (colour 0 first), each colour in Morton order."""
+        return np.argsort(self.colour, kind="stable")
 
 
 def _decode(keys, level):
