@@ -23,7 +23,7 @@ def pressure_problem(h_fine):
     solver = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, tol=1e-10)
     solver.set_grid(grid)
     A, b = solver.assemble(phi, kappa)
-    solver.multigrid.refresh()
+    solver.multigrid.refresh(A.data)
     return grid, solver, A.copy(), b.copy()
 
 
@@ -39,7 +39,12 @@ def test_coarse_levels_are_galerkin_products_on_the_active_cells(problem):
     assert h.n_levels >= 4 and h.sizes[-1] <= 64
     active = mg.active[:grid.n_cells].astype(bool)
     assert 0 < active.sum() < grid.n_cells  # the far outside is left out
-    fine = A
+    perm = h.permutation  # level 0 is the grid renumbered colour by colour
+    assert np.array_equal(np.sort(perm), np.arange(grid.n_cells))
+    swept = grid.colour[perm]  # each colour one block, the largest last
+    assert np.count_nonzero(np.diff(swept)) == np.unique(swept).size - 1
+    assert np.all(swept[h.last_colour[0]:] == np.bincount(grid.colour).argmax())
+    fine = A[perm][:, perm]
     for lev in range(h.n_levels - 1):
         n = h.sizes[lev]
         act = mg.active[h.cell_offset[lev]:h.cell_offset[lev + 1]].astype(float)
@@ -61,9 +66,11 @@ def test_coarse_levels_are_galerkin_products_on_the_active_cells(problem):
 def test_compiled_vcycle_matches_pyamg_on_the_same_levels(problem):
     grid, solver, A, b = problem
     mg = solver.multigrid
-    b = np.where(mg.active[:grid.n_cells] == 1, b, 0.0)
+    order = mg.hierarchy.permutation
+    active = np.empty(grid.n_cells, dtype=bool)
+    active[order] = mg.active[:grid.n_cells] == 1
+    b = np.where(active, b, 0.0)
     reference = as_pyamg(mg)
-    order = mg.hierarchy.level_order(0)
     x_ref = np.empty_like(b)
     x_ref[order] = reference.solve(b[order], x0=np.zeros_like(b), maxiter=1, cycle="V",
                                    tol=0.0)

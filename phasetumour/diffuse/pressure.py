@@ -76,7 +76,7 @@ class PressureSolver:
         self.rebuilds = 0
 
     def set_grid(self, grid):
-        """Adopt a new grid: its multigrid, and the matrix as a view of level 0."""
+        """Adopt a new grid: its multigrid and the matrix to assemble into."""
         start = time.perf_counter()
         st = grid.stencil
         n = grid.n_cells
@@ -85,8 +85,6 @@ class PressureSolver:
         self.matrix = sp.csr_matrix((np.zeros(st.indices.size), st.indices, st.indptr),
                                     shape=(n, n))
         self.matrix.has_sorted_indices = True
-        # scipy copies the values it is given; the view has to be set afterwards.
-        self.matrix.data = self.multigrid.fine_data
         self.rhs = np.zeros(n)
         self._warm = None
         self.rebuilds += 1
@@ -123,7 +121,7 @@ class PressureSolver:
         fresh = self._warm is None
         setup = self._grid_seconds if fresh else 0.0
         self.assemble(phi, kappa)
-        self.multigrid.refresh()
+        self.multigrid.refresh(self.matrix.data)
         setup += time.perf_counter() - start
         n = self.grid.n_cells
         if not fresh:

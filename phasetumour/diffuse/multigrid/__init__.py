@@ -25,7 +25,12 @@ OMEGA = 1.2
 
 
 class Multigrid:
-    """The tree multigrid of one quadtree; level 0's values are :attr:`fine_data`."""
+    """The tree multigrid of one quadtree.
+
+    Its levels are numbered colour by colour (:mod:`.hierarchy`); :meth:`refresh` takes
+    the fine matrix in the grid's own CSR order, and :meth:`vcycle` and :meth:`cg` take
+    and give vectors in the grid's order.
+    """
 
     def __init__(self, grid, max_coarse=64, omega=OMEGA):
         self.hierarchy = h = build_hierarchy(grid, max_coarse)
@@ -38,21 +43,17 @@ class Multigrid:
         self.coarse_inverse = None
 
     @property
-    def fine_data(self):
-        """Stored values of the fine matrix (a view: assemble into it)."""
-        return self.data[:self.hierarchy.nnz_offset[1]]
-
-    @property
     def pattern(self):
         h = self.hierarchy
         return (h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices, h.aggregate)
 
-    def refresh(self):
-        """Active cells and coarse operators from the fine values."""
+    def refresh(self, fine_values):
+        """Active cells and coarse operators from the stored values of the fine matrix
+        (in the CSR order of the grid's stencil)."""
         h = self.hierarchy
+        kernels.gather(fine_values, h.entry_permutation, self.data[:h.nnz_offset[1]])
         kernels.galerkin(*self.pattern, h.entry_map, self.data, self.active)
-        kernels.inverse_diagonal(h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices,
-                                 self.data, self.inverse)
+        kernels.inverse_diagonal(h.diagonal, self.data, self.inverse)
         try:
             self.coarse_inverse = kernels.coarse_inverse(h.sizes, h.cell_offset,
                                                          h.nnz_offset, h.indptr, h.indices,
@@ -66,16 +67,24 @@ class Multigrid:
     def _cycle(self):
         """The arrays every cycle takes, in the kernels' order."""
         h = self.hierarchy
-        return (*self.pattern, h.order, h.last_colour, self.inverse, self.data, self.active,
+        return (*self.pattern, h.last_colour, self.inverse, self.data, self.active,
                 self.coarse_inverse, self.omega)
 
     def vcycle(self, b):
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
-        n = self.hierarchy.sizes[0]
-        self._bs[:n] = b
+        h = self.hierarchy
+        n = h.sizes[0]
+        self._bs[:n] = b[h.permutation]
         kernels.vcycle(*self._cycle, self._xs, self._bs)
-        return self._xs[:n].copy()
+        x = np.empty(n)
+        x[h.permutation] = self._xs[:n]
+        return x
 
     def cg(self, rhs, u, rtol, rtol0, maxiter):
         """Preconditioned CG in place on ``u``; see :func:`kernels.pcg`."""
-        return kernels.pcg(*self._cycle, rhs, u, rtol, rtol0, maxiter, self._xs, self._bs)
+        perm = self.hierarchy.permutation
+        v = u[perm]
+        result = kernels.pcg(*self._cycle, rhs[perm], v, rtol, rtol0, maxiter, self._xs,
+                             self._bs)
+        u[perm] = v
+        return result

@@ -24,7 +24,9 @@ Gauss-Seidel visits the cells of each level colour by colour
 (:mod:`phasetumour.grid.colouring`; red-black on a uniform patch), which smooths at least
 as well as the lexicographic sweep, never stalls on the previous update, and leaves the
 last colour's equations exactly satisfied after the forward sweep from zero, so the
-residual is computed on the other colours only.
+residual is computed on the other colours only. Every level is stored renumbered colour
+by colour, so the sweeps run in memory order; level 0's numbering differs from the grid's
+by :attr:`TreeHierarchy.permutation`.
 
 Rows that are the identity (cells with :math:`\varphi = -1` whose neighbours all have
 :math:`\varphi = -1`, where :math:`u = 0`) are left out of the coarse levels: a coarse
@@ -36,7 +38,28 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ...core.jit import jit, unsigned
 from ...grid.colouring import greedy_colours, sweep_order
+
+
+@jit
+def galerkin_entries(indptr, indices, aggregate, coarse_indptr, coarse_indices, out):
+    """``out[k]``: the coarse stored entry ``(agg[r], agg[c])`` that fine entry ``k``
+    ``(r, c)`` is summed into, found in the coarse row's few columns. False if one is
+    missing."""
+    for r in range(indptr.size - 1):
+        R = aggregate[r]
+        for k in range(unsigned(indptr[r]), unsigned(indptr[r + 1])):
+            C = aggregate[unsigned(indices[k])]
+            found = -1
+            for m in range(unsigned(coarse_indptr[R]), unsigned(coarse_indptr[R + 1])):
+                if coarse_indices[m] == C:
+                    found = m
+                    break
+            if found < 0:
+                return False
+            out[k] = found
+    return True
 
 
 @dataclass(frozen=True)
@@ -58,11 +81,16 @@ class TreeHierarchy:
     entry_map : ndarray of int64
         For each stored entry of every level but the last, the stored entry of the
         next level it is summed into.
-    order : ndarray of int64
-        For every level, its cells in the order of a forward Gauss-Seidel sweep (colour
-        by colour).
     last_colour : ndarray of int64
-        Per level, the position in its ``order`` where the last colour starts.
+        Per level, the first cell of its last colour.
+    permutation : ndarray of int64
+        Level 0's cells as grid cells: level-0 cell ``r`` is grid cell
+        ``permutation[r]``.
+    entry_permutation : ndarray of int64
+        Level 0's stored entries as entries of the grid's stencil (CSR in grid order).
+    diagonal : ndarray of int64
+        For every cell of every level, the position of its diagonal entry in the
+        stored entries of all levels.
     """
 
     sizes: np.ndarray
@@ -72,8 +100,10 @@ class TreeHierarchy:
     indices: np.ndarray
     aggregate: np.ndarray
     entry_map: np.ndarray
-    order: np.ndarray
     last_colour: np.ndarray
+    permutation: np.ndarray
+    entry_permutation: np.ndarray
+    diagonal: np.ndarray
 
     @property
     def n_levels(self):
@@ -85,10 +115,6 @@ class TreeHierarchy:
         n = self.sizes[level]
         indptr = self.indptr[c0:c0 + n + 1]
         return indptr, self.indices[self.nnz_offset[level]:self.nnz_offset[level + 1]]
-
-    def level_order(self, level):
-        """Forward sweep order of ``level``'s cells."""
-        return self.order[self.cell_offset[level]:self.cell_offset[level + 1]]
 
     def level_aggregate(self, level):
         """Next-level cell of each cell of ``level`` (not for the last level)."""
@@ -127,14 +153,39 @@ def _coarsen(level, i, j, max_coarse):
     return aggregate, key_level[order], key_i[order], key_j[order]
 
 
+def _renumbered(pattern, perm):
+    """The CSR pattern with cell ``r`` the old cell ``perm[r]``, columns sorted: its
+    ``indptr``, ``indices``, the old stored entry of every new one, and the new number
+    of every old cell."""
+    n = pattern.shape[0]
+    new = np.empty(n, dtype=np.int64)
+    new[perm] = np.arange(n)
+    # the entries carry their old positions through scipy's permutation (exact in floats)
+    numbered = sp.csr_matrix((np.arange(pattern.nnz, dtype=np.float64), pattern.indices,
+                              pattern.indptr), shape=pattern.shape)
+    permuted = numbered[perm][:, perm].tocsr()
+    permuted.sort_indices()
+    return (permuted.indptr.astype(np.int64), permuted.indices.astype(np.int64),
+            permuted.data.astype(np.int64), new)
+
+
 def build_hierarchy(grid, max_coarse=64):
-    """The :class:`TreeHierarchy` of a :class:`~phasetumour.grid.Quadtree`."""
+    """The :class:`TreeHierarchy` of a :class:`~phasetumour.grid.Quadtree`.
+
+    Each level is coarsened and coloured in Morton order (where greedy colouring is
+    red-black), then stored renumbered colour by colour, so that a Gauss-Seidel sweep
+    runs through the cells, their values and their matrix rows in memory order
+    (measured at 22k cells: a sweep in 0.88 product times, against 1.39 through an
+    index of the colour order).
+    """
     st = grid.stencil
     n = grid.n_cells
     pattern = sp.csr_matrix((np.ones(st.indices.size), st.indices, st.indptr), shape=(n, n))
     level, i, j = grid.level, grid.i, grid.j
-    sizes, indptrs, indices, aggregates, maps = [n], [st.indptr], [st.indices], [], []
-    orders = [sweep_order(grid.colour)]
+    perm, last = sweep_order(grid.colour)
+    indptr, cols, entry_permutation, _ = _renumbered(pattern, perm)
+    permutation = perm
+    sizes, indptrs, indices, aggregates, maps, lasts = [n], [indptr], [cols], [], [], [last]
     while True:
         coarse = _coarsen(level, i, j, max_coarse)
         if coarse is None:
@@ -145,32 +196,41 @@ def build_hierarchy(grid, max_coarse=64):
                           shape=(aggregate.size, nc))
         pattern_c = (P.T @ pattern @ P).tocsr()
         pattern_c.sort_indices()
-        # Where each fine entry (r, c) lands: entry (agg[r], agg[c]) of the coarse pattern.
-        rows = np.repeat(np.arange(pattern.shape[0]), np.diff(pattern.indptr))
-        fine_keys = aggregate[rows] * nc + aggregate[pattern.indices]
-        coarse_rows = np.repeat(np.arange(nc), np.diff(pattern_c.indptr))
-        coarse_keys = coarse_rows * nc + pattern_c.indices
-        entry = np.searchsorted(coarse_keys, fine_keys)
-        assert np.array_equal(coarse_keys[entry], fine_keys)
-        aggregates.append(aggregate)
-        maps.append(entry.astype(np.int64))
+        colour_c = greedy_colours(pattern_c.indptr.astype(np.int64),
+                                  pattern_c.indices.astype(np.int64))
+        perm_c, last_c = sweep_order(colour_c)
+        indptr_c, cols_c, _, new_c = _renumbered(pattern_c, perm_c)
+        # the aggregates and the Galerkin map between the renumbered levels: fine entry
+        # (r, c) is summed into coarse entry (agg[r], agg[c])
+        agg = new_c[aggregate[perm]]
+        entry = np.empty(cols.size, dtype=np.int64)
+        if not galerkin_entries(indptr, cols, agg, indptr_c, cols_c, entry):
+            raise AssertionError("a fine entry has no coarse entry to be summed into")
+        aggregates.append(agg)
+        maps.append(entry)
         sizes.append(nc)
-        indptrs.append(pattern_c.indptr.astype(np.int64))
-        indices.append(pattern_c.indices.astype(np.int64))
-        pattern = pattern_c
-        orders.append(sweep_order(greedy_colours(pattern_c.indptr.astype(np.int64),
-                                                 pattern_c.indices.astype(np.int64))))
+        indptrs.append(indptr_c)
+        indices.append(cols_c)
+        lasts.append(last_c)
+        pattern, perm, indptr, cols = pattern_c, perm_c, indptr_c, cols_c
     sizes = np.array(sizes, dtype=np.int64)
     nnz = np.array([ix.size for ix in indices], dtype=np.int64)
     empty = np.zeros(0, dtype=np.int64)
+    nnz_offset = np.concatenate([[0], np.cumsum(nnz)]).astype(np.int64)
+    diagonal = np.concatenate([
+        offset + np.flatnonzero(ix == np.repeat(np.arange(ip.size - 1), np.diff(ip)))
+        for offset, ip, ix in zip(nnz_offset, indptrs, indices)])
+    assert diagonal.size == sizes.sum()  # one diagonal entry per row
     return TreeHierarchy(
         sizes=sizes,
         cell_offset=np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
-        nnz_offset=np.concatenate([[0], np.cumsum(nnz)]).astype(np.int64),
+        nnz_offset=nnz_offset,
         indptr=np.concatenate(indptrs).astype(np.int64),
         # 32-bit column indices: the cycle streams them, and they are half its traffic
         indices=np.concatenate(indices).astype(np.int32),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
         entry_map=np.concatenate(maps) if maps else empty,
-        order=np.concatenate([o for o, _ in orders]).astype(np.int64),
-        last_colour=np.array([last for _, last in orders], dtype=np.int64))
+        last_colour=np.array(lasts, dtype=np.int64),
+        permutation=permutation.astype(np.int64),
+        entry_permutation=entry_permutation.astype(np.int64),
+        diagonal=diagonal.astype(np.int64))

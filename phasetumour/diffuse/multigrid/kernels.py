@@ -2,7 +2,7 @@ r"""Compiled kernels of the tree multigrid: Galerkin refresh, V-cycle and PCG.
 
 They run on the flattened arrays of a :class:`~phasetumour.diffuse.multigrid.hierarchy.TreeHierarchy`
 (``sizes``, ``cell_offset``, ``nnz_offset``, ``indptr``, ``indices``, ``aggregate``,
-``entry_map``, ``order``), the stored values of every level in one array ``data`` (level 0 first,
+``entry_map``, ``last_colour``), the stored values of every level in one array ``data`` (level 0 first,
 the fine matrix) and one ``active`` flag per cell of every level. Inactive rows are the
 identity with zero right-hand side and are skipped. The reference of the V-cycle is
 pyamg's own cycle on the same levels (:func:`phasetumour.diffuse.multigrid.reference.as_pyamg`).
@@ -11,6 +11,13 @@ pyamg's own cycle on the same levels (:func:`phasetumour.diffuse.multigrid.refer
 import numpy as np
 
 from ...core.jit import jit, unsigned
+
+
+@jit
+def gather(source, index, out):
+    """``out[k] = source[index[k]]`` (numpy's fancy indexing takes three times longer)."""
+    for k in range(out.size):
+        out[k] = source[unsigned(index[k])]
 
 
 @jit
@@ -72,22 +79,19 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
 
 
 @jit
-def inverse_diagonal(sizes, cell_offset, nnz_offset, indptr, indices, data, out):
-    """``out``: the reciprocal of every level's diagonal, over all levels' cells."""
-    for lev in range(sizes.size):
-        c0, p0, e0 = cell_offset[lev], cell_offset[lev] + lev, nnz_offset[lev]
-        for i in range(sizes[lev]):
-            for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
-                if indices[k] == i:
-                    out[c0 + i] = 1.0 / data[k]
+def inverse_diagonal(diagonal, data, out):
+    """``out``: the reciprocal of every level's diagonal, over all levels' cells
+    (``diagonal``: the stored entry of each cell's diagonal)."""
+    for c in range(out.size):
+        out[c] = 1.0 / data[unsigned(diagonal[c])]
 
 
 @jit
-def _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, x, b,
-                  forward):
-    # x_i += (b_i - sum_j a_ij x_j) / a_ii: the diagonal term cancels, no branch per entry
+def _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, n, active, x, b, forward):
+    # x_i += (b_i - sum_j a_ij x_j) / a_ii: the diagonal term cancels, no branch per entry;
+    # the cells are numbered colour by colour, so the sweep runs in memory order
     for step in range(n):
-        i = order[c0 + step] if forward else order[c0 + n - 1 - step]
+        i = step if forward else n - 1 - step
         if not active[c0 + i]:
             continue
         s = b[c0 + i]
@@ -97,14 +101,14 @@ def _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, 
 
 
 @jit
-def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_colour,
+def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
            inverse, data, active, cinv, omega, x, b):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
     ``b[:sizes[0]]`` holds the right-hand side; the result is ``x[:sizes[0]]``. Forward
     Gauss-Seidel before the coarse correction and backward after it keep the cycle
-    symmetric, so it preconditions CG; ``order`` is each level's forward sweep order (by
-    colour; ``last_colour`` says where its last colour starts) and ``inverse`` the
+    symmetric, so it preconditions CG; each level's cells are numbered colour by colour
+    (``last_colour`` says where its last colour starts) and ``inverse`` is the
     reciprocal diagonal (:func:`inverse_diagonal`). The restricted residual is scaled by
     ``omega``
     (over-correction: piecewise-constant interpolation makes the Galerkin operator too
@@ -118,13 +122,11 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, la
         n = sizes[lev]
         for i in range(n):
             x[c0 + i] = 0.0
-        _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, x, b,
-                      True)
+        _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, n, active, x, b, True)
         for I in range(sizes[lev + 1]):
             b[c1 + I] = 0.0
         # the last colour's equations hold exactly after the forward sweep
-        for s in range(last_colour[lev]):
-            i = order[c0 + s]
+        for i in range(last_colour[lev]):
             if not active[c0 + i]:
                 continue
             r = b[c0 + i]
@@ -144,7 +146,7 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, la
         for i in range(n):
             if active[c0 + i]:
                 x[c0 + i] += x[c1 + aggregate[c0 + i]]
-        _gauss_seidel(indptr, indices, data, order, inverse, c0 + lev, nnz_offset[lev], c0, n,
+        _gauss_seidel(indptr, indices, data, inverse, c0 + lev, nnz_offset[lev], c0, n,
                       active, x, b, False)
 
 
@@ -161,7 +163,7 @@ def _matvec(indptr, indices, data, active, x, y):
 
 
 @jit
-def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_colour,
+def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
         inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter, xs, bs):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
     updated in place; inactive entries of ``u`` are set to zero, their solution.
@@ -197,7 +199,7 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_
     while norm_r > target and iterations < maxiter:
         for i in range(n):
             bs[i] = r[i]
-        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order,
+        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate,
                last_colour, inverse, data, active, cinv, omega, xs, bs)
         rz_new = 0.0
         for i in range(n):

@@ -13,8 +13,8 @@ def as_pyamg(multigrid):
     Inactive cells have zero rows in the interpolation; the restriction is
     ``omega`` times its transpose, the coarse operators are the Galerkin products, and
     the smoothers are forward then backward Gauss-Seidel, as in the compiled cycle.
-    Every level is permuted to its sweep order (red then black), since pyamg sweeps in
-    the order of the rows: level 0's unknowns are ``x[h.level_order(0)]``.
+    The levels are numbered colour by colour as stored, which is also the order pyamg
+    sweeps in: level 0's unknowns are ``x[multigrid.hierarchy.permutation]``.
     """
     h = multigrid.hierarchy
     levels = []
@@ -23,15 +23,12 @@ def as_pyamg(multigrid):
         n = h.sizes[lev]
         data = multigrid.data[h.nnz_offset[lev]:h.nnz_offset[lev + 1]]
         level = MultilevelSolver.Level()
-        order = h.level_order(lev)
-        A = sp.csr_matrix((data.copy(), indices, indptr - indptr[0]), shape=(n, n))
-        level.A = A[order][:, order].tocsr()
+        level.A = sp.csr_matrix((data.copy(), indices, indptr - indptr[0]), shape=(n, n))
         if lev < h.n_levels - 1:
             active = multigrid.active[h.cell_offset[lev]:h.cell_offset[lev + 1]]
             agg = h.level_aggregate(lev)
             P = sp.csr_matrix((active.astype(float), (np.arange(n), agg)),
                               shape=(n, h.sizes[lev + 1]))
-            P = P[order][:, h.level_order(lev + 1)].tocsr()
             level.P = P
             level.R = (multigrid.omega * P.T).tocsr()
         levels.append(level)
