@@ -94,7 +94,15 @@ class AllenCahn:
             return float(self.omega)
         dt = self.dt if dt is None else dt
         stiffness = 4.0 * self.b * self.epsilon / h**2
-        rho = stiffness / (self.epsilon / dt - self.b / self.epsilon + stiffness)
+        # Jacobi's spectral radius on the swept band: about pi epsilon / h cells across
+        # plus a neighbour each side, held at the obstacles beyond, so the slowest mode
+        # across it has (1 + cos(pi / (width + 1))) / 2 of an unbounded grid's. Measured
+        # sweeps a step: 32-35 at epsilon = 0.01 against 39-44 with the unbounded
+        # grid's radius (the best fixed omega, 1.6, gives 32-35), 13-14 on the merging
+        # settings (14 before).
+        width = np.pi * self.epsilon / h + 2.0
+        rho = (stiffness / (self.epsilon / dt - self.b / self.epsilon + stiffness)
+               * 0.5 * (1.0 + np.cos(np.pi / (width + 1.0))))
         return 2.0 / (1.0 + np.sqrt(1.0 - rho**2))
 
     @property
