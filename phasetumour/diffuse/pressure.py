@@ -8,8 +8,9 @@ r"""The diffuse-domain Robin pressure solve (``equation_phase_FEM_u``).
 then :math:`u^n := 0` where :math:`\varphi^n = -1`. The SPD M-matrix is solved by CG
 preconditioned with one V-cycle of the quadtree's own multigrid
 (:mod:`phasetumour.diffuse.multigrid`): the interpolation is parent-to-children, fixed while the
-grid is, and the coarse operators are Galerkin sums refreshed every step at the cost of
-about ten matrix-vector products, so nothing is set up per step and no hierarchy ages.
+grid is, and the coarse operators are Galerkin sums, rebuilt at the cost of about five
+matrix-vector products every fourth step (or sooner when CG slows), so nothing is set up
+per step and no hierarchy ages.
 The whole CG runs in one compiled call.
 
 Stopping rule. Each solve is warm-started from the previous step's pressure (before
@@ -34,6 +35,13 @@ from ..core.errors import SimulationError
 from .couplings import coupling as get_coupling
 from .kernels import assemble_pressure
 from .multigrid import Multigrid
+
+
+#: Solves between two rebuilds of the coarse operators (a solve that needs more CG
+#: iterations than the first after a rebuild also triggers one). Measured over 40 steps,
+#: mean iterations and ms a step for 1 / 4 / 8: merging 3.35 / 3.45 / 3.45 and 8.0 / 7.7
+#: / 7.7; radial-a0.1-b0.1-consistent 4.20 / 4.38 / 4.85 and 38.6 / 38.1 / 40.7.
+COARSE_EVERY = 4
 
 
 @dataclass
@@ -74,6 +82,7 @@ class PressureSolver:
         self.tol, self.step_tol, self.maxiter = float(tol), float(step_tol), int(maxiter)
         self.grid = None
         self.rebuilds = 0
+        self.coarse_every = COARSE_EVERY
 
     def set_grid(self, grid):
         """Adopt a new grid: its multigrid and the matrix to assemble into."""
@@ -87,6 +96,7 @@ class PressureSolver:
         self.matrix.has_sorted_indices = True
         self.rhs = np.zeros(n)
         self._warm = None
+        self._since_coarse, self._last_iterations, self._coarse_iterations = 0, 0, 0
         self.rebuilds += 1
         self._grid_seconds = time.perf_counter() - start
 
@@ -121,7 +131,12 @@ class PressureSolver:
         fresh = self._warm is None
         setup = self._grid_seconds if fresh else 0.0
         self.assemble(phi, kappa)
-        self.multigrid.refresh(self.matrix.data)
+        # the coarse operators are rebuilt on a new grid, every COARSE_EVERY solves and
+        # as soon as a solve needs more iterations than the first after the last rebuild
+        coarse = (fresh or self._since_coarse + 1 >= self.coarse_every
+                  or self._last_iterations > self._coarse_iterations)
+        self.multigrid.refresh(self.matrix.data, coarse)
+        self._since_coarse = 0 if coarse else self._since_coarse + 1
         setup += time.perf_counter() - start
         n = self.grid.n_cells
         if not fresh:
@@ -141,6 +156,9 @@ class PressureSolver:
                 f"pressure CG did not reach its relative residual {target:.3g} in "
                 f"{iterations} iterations (residual {residual:.3g})")
         self._warm = u
+        self._last_iterations = iterations
+        if coarse:
+            self._coarse_iterations = iterations
         solve = time.perf_counter() - start - setup
         masked = u.copy()
         masked[phi <= -1.0] = 0.0

@@ -47,13 +47,20 @@ class Multigrid:
         h = self.hierarchy
         return (h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices, h.aggregate)
 
-    def refresh(self, fine_values):
-        """Active cells and coarse operators from the stored values of the fine matrix
-        (in the CSR order of the grid's stencil)."""
+    def refresh(self, fine_values, coarse=True):
+        """Level 0 from the stored values of the fine matrix (in the CSR order of the
+        grid's stencil), and with ``coarse`` the coarse operators from it.
+
+        Coarse operators of an earlier fine matrix still make a symmetric positive
+        definite V-cycle: CG converges, in as many more iterations as the operators lag.
+        """
         h = self.hierarchy
         kernels.gather(fine_values, h.entry_permutation, self.data[:h.nnz_offset[1]])
-        kernels.galerkin(*self.pattern, h.entry_map, self.data, self.active)
-        kernels.inverse_diagonal(h.diagonal, self.data, self.inverse)
+        kernels.galerkin(*self.pattern, h.entry_map, self.data, self.active, coarse)
+        kernels.inverse_diagonal(h.diagonal, self.data, self.inverse,
+                                 h.cell_offset[-1] if coarse else h.sizes[0])
+        if not coarse and self.coarse_inverse is not None:
+            return
         try:
             self.coarse_inverse = kernels.coarse_inverse(h.sizes, h.cell_offset,
                                                          h.nnz_offset, h.indptr, h.indices,

@@ -22,13 +22,14 @@ def gather(source, index, out):
 
 @jit
 def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_map,
-             data, active):
-    r"""Mark the active rows of level 0 and fill every coarse level in place.
+             data, active, coarse):
+    r"""Mark the active rows of level 0 and, if ``coarse``, fill every coarse level in
+    place.
 
     :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` restricted to active cells; a coarse
     cell without active children gets the identity row.
     """
-    n_levels = sizes.size
+    n_levels = sizes.size if coarse else 1
     n0 = sizes[0]
     for i in range(n0):
         flag = 0
@@ -79,10 +80,10 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
 
 
 @jit
-def inverse_diagonal(diagonal, data, out):
-    """``out``: the reciprocal of every level's diagonal, over all levels' cells
+def inverse_diagonal(diagonal, data, out, count):
+    """``out``: the reciprocal of the diagonal of the first ``count`` cells of all levels
     (``diagonal``: the stored entry of each cell's diagonal)."""
-    for c in range(out.size):
+    for c in range(count):
         out[c] = 1.0 / data[unsigned(diagonal[c])]
 
 
