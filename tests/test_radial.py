@@ -5,18 +5,12 @@ t = 0.5 the pressure along the ray y = 0 within 5 % (of max |u|) of u(r) inside 
 interface layer.
 """
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from phasetumour.core.model import Model, radial_pressure, radial_radius
-from phasetumour.core.timeloop import run
-from phasetumour.core.trackers import MemoryTracker
-from phasetumour.scenario import load_scenario
-from phasetumour.simulation import prepare
 
-RUNS = Path(__file__).resolve().parent.parent / "runs"
+from shipped import run_in_memory
 
 
 class FineBandWatch:
@@ -39,12 +33,9 @@ class FineBandWatch:
 
 @pytest.fixture(scope="module", params=["radial-a1-b0.1", "radial-a1-g0.1"])
 def radial_run(request):
-    scenario = load_scenario(RUNS / f"{request.param}.toml")
-    job = prepare(scenario)
-    memory, watch = MemoryTracker(job.stepper), FineBandWatch(job.stepper)
-    state, reason = run(job.stepper, scenario.output.t_end, [memory, watch], state=job.state)
-    assert reason == "done"
-    return scenario, job.stepper, state, memory, watch
+    result = run_in_memory(request.param, trackers=[FineBandWatch])
+    assert result.reason == "done"
+    return result.scenario, result.stepper, result.state, result.memory, result.trackers[0]
 
 
 def test_interface_never_leaves_the_fine_band(radial_run):
@@ -76,4 +67,22 @@ def test_pressure_along_a_ray(radial_run):
     error = np.abs(state.u[ray] - exact).max() / np.abs(exact).max()
     print(f"{scenario.name}: pressure error along the ray {error:.2e} ({ray.sum()} cells)")
     assert ray.sum() > 30
-    assert error < 0.05
+    # Regression guards just above the measured 3.71e-2 (the paper coupling's O(beta)
+    # inconsistency, docs/design.md 3.6) and 2.29e-3 (beta = 0): what docs/accuracy.md quotes.
+    assert error < {"radial-a1-b0.1": 0.04, "radial-a1-g0.1": 0.0025}[scenario.name]
+
+
+@pytest.mark.parametrize("name", ["radial-a0.1-b0.1-consistent", "radial-a0.1-g0.1"])
+def test_alpha_small_cases_at_the_papers_epsilon(name):
+    """alpha = 0.1 at the paper's epsilon = 0.01 (83k cells), the first 100 steps: the
+    velocity u / alpha magnifies the diffuse-interface error in u tenfold, and these are
+    the cases the README's table quotes at -0.20 % and -0.21 % at t = 0.5. Measured at
+    t = 0.05: -2.8e-4 and -2.6e-4; the bound is a regression guard."""
+    result = run_in_memory(name, t_end=0.05)
+    assert result.reason == "done"
+    model = Model(**result.scenario.model)
+    t = result.column("t")
+    exact = radial_radius(t, result.scenario.initial["radius"], model)
+    error = (result.column("radius") - exact) / exact
+    print(f"{name}: radius error at t = {t[-1]:g}: {error[-1]:+.2e}")
+    assert np.abs(error).max() < 5e-4

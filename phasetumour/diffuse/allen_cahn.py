@@ -32,11 +32,12 @@ def _with_neighbours(stencil, mask):
     return out
 
 
-def _by_colour(grid, rows):
-    """``rows`` colour by colour (:mod:`phasetumour.grid.colouring`): red-black on the
-    uniform band, so consecutive updates never depend on each other. Measured on the
-    merging settings: 12 sweeps a step against 21 in Morton order."""
-    return rows[np.argsort(grid.colour[rows], kind="stable")]
+def _by_colour(grid, swept):
+    """The cells of the mask ``swept`` colour by colour (:mod:`phasetumour.grid.colouring`):
+    red-black on the uniform band, so consecutive updates never depend on each other.
+    Measured on the merging settings: 12 sweeps a step against 21 in Morton order."""
+    order = grid.by_colour
+    return order[swept[order]]
 
 
 class TimeStepError(ValueError):
@@ -93,7 +94,15 @@ class AllenCahn:
             return float(self.omega)
         dt = self.dt if dt is None else dt
         stiffness = 4.0 * self.b * self.epsilon / h**2
-        rho = stiffness / (self.epsilon / dt - self.b / self.epsilon + stiffness)
+        # Jacobi's spectral radius on the swept band: about pi epsilon / h cells across
+        # plus a neighbour each side, held at the obstacles beyond, so the slowest mode
+        # across it has (1 + cos(pi / (width + 1))) / 2 of an unbounded grid's. Measured
+        # sweeps a step: 32-35 at epsilon = 0.01 against 39-44 with the unbounded
+        # grid's radius (the best fixed omega, 1.6, gives 32-35), 13-14 on the merging
+        # settings (14 before).
+        width = np.pi * self.epsilon / h + 2.0
+        rho = (stiffness / (self.epsilon / dt - self.b / self.epsilon + stiffness)
+               * 0.5 * (1.0 + np.cos(np.pi / (width + 1.0))))
         return 2.0 / (1.0 + np.sqrt(1.0 - rho**2))
 
     @property
@@ -145,7 +154,7 @@ class AllenCahn:
         residual = np.empty(grid.n_cells)
         sweeps = 0
         for _ in range(self.max_rounds):
-            rows = _by_colour(grid, np.flatnonzero(swept))
+            rows = _by_colour(grid, swept)
             done, change = projected_sor_rows(st.indptr, st.indices, st.weight, source,
                                               inverse, diffusion, omega, self.tol,
                                               self.maxiter - sweeps, rows, phi)

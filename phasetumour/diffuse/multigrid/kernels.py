@@ -2,7 +2,7 @@ r"""Compiled kernels of the tree multigrid: Galerkin refresh, V-cycle and PCG.
 
 They run on the flattened arrays of a :class:`~phasetumour.diffuse.multigrid.hierarchy.TreeHierarchy`
 (``sizes``, ``cell_offset``, ``nnz_offset``, ``indptr``, ``indices``, ``aggregate``,
-``entry_map``, ``order``), the stored values of every level in one array ``data`` (level 0 first,
+``entry_map``, ``last_colour``), the stored values of every level in one array ``data`` (level 0 first,
 the fine matrix) and one ``active`` flag per cell of every level. Inactive rows are the
 identity with zero right-hand side and are skipped. The reference of the V-cycle is
 pyamg's own cycle on the same levels (:func:`phasetumour.diffuse.multigrid.reference.as_pyamg`).
@@ -10,22 +10,30 @@ pyamg's own cycle on the same levels (:func:`phasetumour.diffuse.multigrid.refer
 
 import numpy as np
 
-from ...core.jit import jit
+from ...core.jit import jit, unsigned
+
+
+@jit
+def gather(source, index, out):
+    """``out[k] = source[index[k]]`` (numpy's fancy indexing takes three times longer)."""
+    for k in range(out.size):
+        out[k] = source[unsigned(index[k])]
 
 
 @jit
 def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_map,
-             data, active):
-    r"""Mark the active rows of level 0 and fill every coarse level in place.
+             data, active, coarse):
+    r"""Mark the active rows of level 0 and, if ``coarse``, fill every coarse level in
+    place.
 
     :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` restricted to active cells; a coarse
     cell without active children gets the identity row.
     """
-    n_levels = sizes.size
+    n_levels = sizes.size if coarse else 1
     n0 = sizes[0]
     for i in range(n0):
         flag = 0
-        for k in range(indptr[i], indptr[i + 1]):
+        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
             if indices[k] != i and data[k] != 0.0:
                 flag = 1
                 break
@@ -35,7 +43,7 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
         p0, q0 = c0 + lev, cell_offset[lev + 1] + lev + 1
         e0, e1 = nnz_offset[lev + 1], nnz_offset[lev + 2]
         nc = sizes[lev + 1]
-        for k in range(e0, e1):
+        for k in range(unsigned(e0), unsigned(e1)):
             data[k] = 0.0
         for I in range(nc):
             active[c1 + I] = 0
@@ -48,8 +56,8 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
                 continue
             # an inactive column of an active row holds zero (the matrix is symmetric
             # and inactive rows are the identity), so no test per entry
-            for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-                data[e0 + entry_map[f0 + k]] += data[f0 + k]
+            for k in range(unsigned(f0 + indptr[p0 + i]), unsigned(f0 + indptr[p0 + i + 1])):
+                data[unsigned(e0 + entry_map[k])] += data[k]
         for I in range(nc):
             if not active[c1 + I]:
                 for k in range(indptr[q0 + I], indptr[q0 + I + 1]):
@@ -72,39 +80,36 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
 
 
 @jit
-def inverse_diagonal(sizes, cell_offset, nnz_offset, indptr, indices, data, out):
-    """``out``: the reciprocal of every level's diagonal, over all levels' cells."""
-    for lev in range(sizes.size):
-        c0, p0, e0 = cell_offset[lev], cell_offset[lev] + lev, nnz_offset[lev]
-        for i in range(sizes[lev]):
-            for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-                if indices[e0 + k] == i:
-                    out[c0 + i] = 1.0 / data[e0 + k]
+def inverse_diagonal(diagonal, data, out, count):
+    """``out``: the reciprocal of the diagonal of the first ``count`` cells of all levels
+    (``diagonal``: the stored entry of each cell's diagonal)."""
+    for c in range(count):
+        out[c] = 1.0 / data[unsigned(diagonal[c])]
 
 
 @jit
-def _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, x, b,
-                  forward):
-    # x_i += (b_i - sum_j a_ij x_j) / a_ii: the diagonal term cancels, no branch per entry
+def _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, n, active, x, b, forward):
+    # x_i += (b_i - sum_j a_ij x_j) / a_ii: the diagonal term cancels, no branch per entry;
+    # the cells are numbered colour by colour, so the sweep runs in memory order
     for step in range(n):
-        i = order[c0 + step] if forward else order[c0 + n - 1 - step]
+        i = step if forward else n - 1 - step
         if not active[c0 + i]:
             continue
         s = b[c0 + i]
-        for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-            s -= data[e0 + k] * x[c0 + indices[e0 + k]]
+        for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
+            s -= data[k] * x[unsigned(c0 + indices[k])]
         x[c0 + i] += s * inverse[c0 + i]
 
 
 @jit
-def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_colour,
+def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
            inverse, data, active, cinv, omega, x, b):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
     ``b[:sizes[0]]`` holds the right-hand side; the result is ``x[:sizes[0]]``. Forward
     Gauss-Seidel before the coarse correction and backward after it keep the cycle
-    symmetric, so it preconditions CG; ``order`` is each level's forward sweep order (by
-    colour; ``last_colour`` says where its last colour starts) and ``inverse`` the
+    symmetric, so it preconditions CG; each level's cells are numbered colour by colour
+    (``last_colour`` says where its last colour starts) and ``inverse`` is the
     reciprocal diagonal (:func:`inverse_diagonal`). The restricted residual is scaled by
     ``omega``
     (over-correction: piecewise-constant interpolation makes the Galerkin operator too
@@ -118,18 +123,16 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, la
         n = sizes[lev]
         for i in range(n):
             x[c0 + i] = 0.0
-        _gauss_seidel(indptr, indices, data, order, inverse, p0, e0, c0, n, active, x, b,
-                      True)
+        _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, n, active, x, b, True)
         for I in range(sizes[lev + 1]):
             b[c1 + I] = 0.0
         # the last colour's equations hold exactly after the forward sweep
-        for s in range(last_colour[lev]):
-            i = order[c0 + s]
+        for i in range(last_colour[lev]):
             if not active[c0 + i]:
                 continue
             r = b[c0 + i]
-            for k in range(indptr[p0 + i], indptr[p0 + i + 1]):
-                r -= data[e0 + k] * x[c0 + indices[e0 + k]]
+            for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
+                r -= data[k] * x[unsigned(c0 + indices[k])]
             b[c1 + aggregate[c0 + i]] += omega * r
     c0 = cell_offset[last]
     n = sizes[last]
@@ -144,7 +147,7 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, la
         for i in range(n):
             if active[c0 + i]:
                 x[c0 + i] += x[c1 + aggregate[c0 + i]]
-        _gauss_seidel(indptr, indices, data, order, inverse, c0 + lev, nnz_offset[lev], c0, n,
+        _gauss_seidel(indptr, indices, data, inverse, c0 + lev, nnz_offset[lev], c0, n,
                       active, x, b, False)
 
 
@@ -155,13 +158,13 @@ def _matvec(indptr, indices, data, active, x, y):
             y[i] = x[i]
             continue
         s = 0.0
-        for k in range(indptr[i], indptr[i + 1]):
-            s += data[k] * x[indices[k]]
+        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+            s += data[k] * x[unsigned(indices[k])]
         y[i] = s
 
 
 @jit
-def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_colour,
+def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
         inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter, xs, bs):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
     updated in place; inactive entries of ``u`` are set to zero, their solution.
@@ -197,7 +200,7 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order, last_
     while norm_r > target and iterations < maxiter:
         for i in range(n):
             bs[i] = r[i]
-        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, order,
+        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate,
                last_colour, inverse, data, active, cinv, omega, xs, bs)
         rz_new = 0.0
         for i in range(n):
