@@ -195,7 +195,7 @@ def assemble(geometry, alpha, g, f=1.0):
     return A, b
 
 
-@lru_cache(maxsize=8)
+@lru_cache(maxsize=4)
 def _multigrid(shape):
     """The box multigrid of a grid of ``shape`` cells, kept: the shape recurs from one
     step to the next, and every solve overwrites its values."""
