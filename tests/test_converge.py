@@ -10,6 +10,14 @@ from phasetumour.commands.converge import fitted_order, study
 from shipped import RUNS
 
 
+def test_converge_refuses_a_file_without_a_phase_field_table(capsys):
+    from phasetumour.commands.cli import main
+
+    assert main(["converge", str(RUNS / "stability-a0.65.toml"), "--epsilon", "0.1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "phase_field: missing table" in err[0]
+
+
 def test_the_consistent_coupling_converges_in_epsilon_at_fixed_h_over_epsilon(capsys):
     base, table, label = study(RUNS / "radial-a1-b1.toml", [0.2, 0.1], h_per_epsilon=8.0,
                                couplings=("consistent",), t_end=0.25, quiet=True)

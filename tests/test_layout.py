@@ -1,6 +1,8 @@
-"""The house: imports run one way (docs/design.md 8.3). commands -> simulation ->
-{diffuse, parametric, graphics} -> core -> {grid, shapes, scenario}; neither solver's
-wing imports the other, and the shared core imports no wing."""
+"""The house: imports run one way (docs/design.md 8.3). The commands sit on top; the
+wings (diffuse, parametric) and the graphics below them import neither each other nor
+the commands; grid, shapes, scenario and the core import no wing, no graphics and no
+command (the registry in core.solvers reaches the wings only by name, at run time).
+Each wing's registration names modules inside that wing."""
 
 import ast
 import subprocess
@@ -45,15 +47,30 @@ FORBIDDEN = {
                              "phasetumour.commands", "phasetumour.simulation"),
     "phasetumour/grid": ("parametric", "phasetumour.diffuse", "phasetumour.graphics",
                          "phasetumour.commands", "phasetumour.simulation"),
+    "phasetumour/shapes": ("parametric", "phasetumour.diffuse", "phasetumour.graphics",
+                           "phasetumour.commands", "phasetumour.simulation"),
+    "phasetumour/graphics": ("parametric", "phasetumour.diffuse", "phasetumour.commands",
+                             "phasetumour.simulation"),
 }
 
 
 @pytest.mark.parametrize("folder", FORBIDDEN)
 def test_imports_run_one_way(folder):
+    assert len(_modules(folder)) >= 2  # a renamed folder is not silently unchecked
     bad = [(path.relative_to(ROOT).as_posix(), name)
            for path in _modules(folder) for name in _imports(path)
            if any(name == f or name.startswith(f + ".") for f in FORBIDDEN[folder])]
     assert bad == []
+
+
+def test_each_wing_registers_callables_of_its_own():
+    from phasetumour.core.solvers import WINGS, solvers
+
+    for solver in solvers().values():
+        wing = next(w for w in WINGS if solver.stepper.startswith(w + "."))
+        for name in (solver.stepper, solver.bench, solver.quick, solver.warnings):
+            if name is not None:
+                assert name.startswith(wing + "."), (solver.name, name)
 
 
 def test_a_parametric_run_loads_no_phase_field_numerics():

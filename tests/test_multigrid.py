@@ -94,3 +94,40 @@ def test_cg_iterations_do_not_grow_with_refinement():
     print("cells, CG iterations:", counts)
     assert counts[1][0] > 8 * counts[0][0]
     assert counts[1][1] <= 2 * counts[0][1]
+
+
+def test_a_lagged_coarse_refresh_keeps_an_spd_cycle_and_cg_converges():
+    """Coarse operators of an earlier matrix (refresh(..., coarse=False), as the pressure
+    solver does between rebuilds): level 0 follows the new matrix, the coarse levels stay,
+    and the V-cycle is still a symmetric positive definite preconditioner, so CG reaches
+    the new system's solution. The new phi is shifted so that the active cells change."""
+    grid, solver, A1, b1 = pressure_problem(0.05)
+    mg = solver.multigrid
+    h = mg.hierarchy
+    coarse_before = mg.data[h.nnz_offset[1]:].copy()
+    sdf = lambda x, y: 0.9 - np.hypot(x / 1.2 - 0.03, y + 0.02)  # noqa: E731
+    phi2 = initial_phi(sdf(grid.x, grid.y), EPS)
+    A2, b2 = solver.assemble(phi2, np.zeros(grid.n_cells))
+    A2, b2 = A2.copy(), b2.copy()
+    active_before = mg.active[:grid.n_cells].copy()
+    mg.refresh(A2.data, coarse=False)
+    assert np.array_equal(mg.data[h.nnz_offset[1]:], coarse_before)
+    assert not np.array_equal(mg.active[:grid.n_cells], active_before)
+    rng = np.random.default_rng(3)
+    live = np.empty(grid.n_cells, dtype=bool)
+    live[h.permutation] = mg.active[:grid.n_cells] == 1
+    x, y = (np.where(live, rng.normal(size=grid.n_cells), 0.0) for _ in range(2))
+    Mx, My = mg.vcycle(x), mg.vcycle(y)
+    assert abs(x @ My - y @ Mx) < 1e-10 * abs(x @ Mx)
+    assert x @ Mx > 0 and y @ My > 0
+    u = np.zeros(grid.n_cells)
+    iterations, residual, _ = mg.cg(b2, u, 1e-10, 0.0, 200)
+    exact = sla.spsolve(A2.tocsc(), b2)
+    assert residual <= 1e-10 and np.abs(u - exact).max() < 1e-7 * np.abs(exact).max()
+    u_full = np.zeros(grid.n_cells)
+    mg.refresh(A2.data)
+    full, _, _ = mg.cg(b2, u_full, 1e-10, 0.0, 200)
+    print(f"CG iterations: lagged coarse levels {iterations}, refreshed {full}")
+    # the lag costs iterations (measured 25 against 18 for this shift of over half a
+    # cell, far more than a time step moves the front): a regression guard
+    assert iterations <= 2 * full

@@ -104,6 +104,9 @@ def toy(monkeypatch):
 
 
 def test_the_shipped_solvers_are_registered_with_their_tables():
+    # in the order of WINGS whatever was imported first (parametric is, in most files)
+    import parametric.settings  # noqa: F401
+
     known = solvers.solvers()
     assert {name: s.table for name, s in known.items()} == {
         "phase-field": "phase_field", "parametric": "parametric"}
@@ -112,6 +115,9 @@ def test_the_shipped_solvers_are_registered_with_their_tables():
 
 
 def test_a_second_solver_with_a_taken_name_or_table_is_refused(toy):
+    with pytest.raises(ValueError, match="table of every scenario"):
+        solvers.register(solvers.Solver(**{**TOY.__dict__, "name": "other", "table": "model",
+                                            "_cache": {}}))
     for clash in ({"name": "radial-ode", "table": "other"},
                   {"name": "other", "table": "phase_field"}):
         with pytest.raises(ValueError, match="clashes with"):

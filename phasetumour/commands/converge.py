@@ -52,12 +52,15 @@ def study(path, epsilons, h_per_epsilon=4.0, couplings=("paper", "consistent"),
           t_end=None, quiet=False):
     """Run the study; returns ``{coupling: [(epsilon, h_fine, dt, cells, error), ...]}``
     and the name of the error."""
-    base = load_scenario(path, t_end=t_end)
+    # a study of the phase field, whatever the file's own solver (the loader refuses a
+    # file without a [phase_field] table)
+    base = load_scenario(path, overrides=["solver=phase-field"], t_end=t_end)
     table, label = {}, None
     for coupling in couplings:
         rows = []
         for eps in epsilons:
-            overrides = settings(base, eps, h_per_epsilon) + [f'phase_field.coupling="{coupling}"']
+            overrides = (settings(base, eps, h_per_epsilon)
+                         + [f'phase_field.coupling="{coupling}"', "solver=phase-field"])
             scenario = load_scenario(path, overrides=overrides, t_end=t_end)
             job = prepare(scenario)
             memory = MemoryTracker(job.stepper)

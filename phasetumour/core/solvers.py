@@ -138,7 +138,13 @@ _REGISTRY: dict[str, Solver] = {}
 
 
 def register(solver: Solver) -> Solver:
-    """Add ``solver``; a second solver of the same name or table is an error."""
+    """Add ``solver``; a second solver of the same name or table, or a table the
+    scenario itself uses, is an error."""
+    from ..scenario.schema import _TABLES, _TOP
+
+    if solver.table in _TABLES or solver.table in _TOP:
+        raise ValueError(f"solver {solver.name!r}: [{solver.table}] is a table of every "
+                         "scenario, not a solver's")
     for other in _REGISTRY.values():
         if other.name == solver.name or other.table == solver.table:
             raise ValueError(f"solver {solver.name!r} (table [{solver.table}]) clashes "
@@ -147,11 +153,22 @@ def register(solver: Solver) -> Solver:
     return solver
 
 
+def _wing_rank(solver: Solver) -> int:
+    """Position in :data:`WINGS` of the wing whose module holds the solver's stepper."""
+    module = solver.stepper.partition(":")[0]
+    for rank, wing in enumerate(WINGS):
+        if module == wing or module.startswith(wing + "."):
+            return rank
+    return len(WINGS)
+
+
 def solvers() -> dict[str, Solver]:
-    """Every registered solver by name (importing the wings on first use)."""
+    """Every registered solver by name, in the order of :data:`WINGS` whatever the order
+    of the imports (the wings are imported on first use)."""
     for wing in WINGS:
         importlib.import_module(wing)
-    return dict(_REGISTRY)
+    ordered = sorted(enumerate(_REGISTRY.values()), key=lambda e: (_wing_rank(e[1]), e[0]))
+    return {solver.name: solver for _, solver in ordered}
 
 
 def names() -> tuple[str, ...]:

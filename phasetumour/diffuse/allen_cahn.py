@@ -63,9 +63,11 @@ class AllenCahn:
         time step (:math:`\\Delta t < \\varepsilon^2/b`).
     omega : float or None
         Over-relaxation factor in (0, 2). ``None`` takes the optimal SOR factor
-        :math:`2/(1+\sqrt{1-\rho^2})` of the uniform fine grid, whose Jacobi spectral
-        radius is :math:`\rho = (4b\varepsilon/h^2)/(\varepsilon/\Delta t - b/\varepsilon
-        + 4b\varepsilon/h^2)`. Measured (sweeps per step, fixed u = 0): 318 with
+        :math:`2/(1+\sqrt{1-\rho^2})` for the swept band (:meth:`relaxation`): the
+        uniform fine grid's Jacobi radius
+        :math:`(4b\varepsilon/h^2)/(\varepsilon/\Delta t - b/\varepsilon + 4b\varepsilon/h^2)`
+        times :math:`(1+\cos(\pi/(w+1)))/2` for a band of :math:`w` cells across.
+        Measured with the unbounded grid's radius (sweeps per step, fixed u = 0): 318 with
         :math:`\omega = 1` against 65 with the optimal factor at
         :math:`\varepsilon = 0.05, b = 1, h = 0.0094`, and 15 against 12 at
         :math:`\varepsilon = 0.075, b = 0.1, h = 0.0234`; no fixed factor did better.

@@ -158,7 +158,9 @@ class PressureSolver:
         self._warm = u
         self._last_iterations = iterations
         if coarse:
-            self._coarse_iterations = iterations
+            # the reference is a warm solve's count: a fresh grid's first solve goes to
+            # tol and takes several times as many
+            self._coarse_iterations = self.maxiter if fresh else iterations
         solve = time.perf_counter() - start - setup
         masked = u.copy()
         masked[phi <= -1.0] = 0.0

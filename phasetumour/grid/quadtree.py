@@ -82,12 +82,16 @@ class Quadtree:
     @cached_property
     def _boundary(self):
         n = np.left_shift(1, self.level)
-        return (self.i == 0) | (self.j == 0) | (self.i == n - 1) | (self.j == n - 1)
+        mask = (self.i == 0) | (self.j == 0) | (self.i == n - 1) | (self.j == n - 1)
+        mask.flags.writeable = False  # shared by every caller on this grid
+        return mask
 
     @cached_property
     def by_colour(self):
         """The cells colour by colour (colour 0 first), each colour in Morton order."""
-        return np.argsort(self.colour, kind="stable")
+        order = np.argsort(self.colour, kind="stable")
+        order.flags.writeable = False  # shared by every caller on this grid
+        return order
 
 
 def _decode(keys, level):

@@ -51,14 +51,14 @@ def galerkin_entries(indptr, indices, aggregate, coarse_indptr, coarse_indices, 
         R = aggregate[r]
         for k in range(unsigned(indptr[r]), unsigned(indptr[r + 1])):
             C = aggregate[unsigned(indices[k])]
-            found = -1
+            hit = False
             for m in range(unsigned(coarse_indptr[R]), unsigned(coarse_indptr[R + 1])):
                 if coarse_indices[m] == C:
-                    found = m
+                    out[k] = m
+                    hit = True
                     break
-            if found < 0:
+            if not hit:
                 return False
-            out[k] = found
     return True
 
 
