@@ -3,7 +3,7 @@
 ``from shipped import RUNS, run_in_memory`` (pytest puts ``tests/`` on the path).
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from phasetumour.core.paths import SHIPPED_RUNS
 from phasetumour.core.timeloop import run
@@ -23,6 +23,7 @@ class Result:
     state: object
     memory: MemoryTracker
     reason: str
+    trackers: list = field(default_factory=list)  # the extra ones asked for
 
     def column(self, key):
         return self.memory.column(key)
@@ -40,6 +41,4 @@ def run_in_memory(name, overrides=(), t_end=None, trackers=()):
     memory = MemoryTracker(job.stepper)
     built = [make(job.stepper) for make in trackers]
     state, reason = run(job.stepper, scenario.output.t_end, [memory, *built], state=job.state)
-    result = Result(scenario, job.stepper, state, memory, reason)
-    result.trackers = built
-    return result
+    return Result(scenario, job.stepper, state, memory, reason, built)

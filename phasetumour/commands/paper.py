@@ -52,7 +52,7 @@ class PaperRun:
     reason: str = ""
     seconds: float = 0.0
     steps: int = 0
-    warnings: list = field(default_factory=list)  # from phasetumour.diffuse.diagnostics
+    warnings: list = field(default_factory=list)  # from the solver's run_warnings
 
 
 def quick_overrides(scenario, solver):

@@ -12,10 +12,14 @@ from ..core.errors import SimulationError
 from ..grid.raster import band_window, finest_raster, zero_level_set
 
 
-def _patch(grid, phi):
-    """The band's window of the finest lattice as ``(x, y, z)``, or ``None``."""
+def _check_finest(grid, phi):
     if np.any(grid.level[np.abs(phi) < 1.0] != grid.max_level):
         raise SimulationError("the diffuse interface has left the finest cells")
+
+
+def _patch(grid, phi):
+    """The band's window of the finest lattice as ``(x, y, z)``, or ``None``."""
+    _check_finest(grid, phi)
     window = band_window(grid.x, grid.y, grid.h, phi, grid.box)
     return None if window is None else finest_raster(grid.x, grid.y, grid.h, phi, grid.box,
                                                      window)
@@ -32,7 +36,7 @@ def _sample(x, y, z, point):
 def zero_contours(grid, phi):
     """Lines of :math:`\\varphi = 0` as a list of (n, 2) arrays (closed lines repeat their
     first point)."""
-    _patch(grid, phi)  # the check that the band is on the finest cells
+    _check_finest(grid, phi)
     return zero_level_set(grid.x, grid.y, grid.h, phi, grid.box)
 
 

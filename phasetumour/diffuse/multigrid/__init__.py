@@ -57,7 +57,8 @@ class Multigrid:
         h = self.hierarchy
         coarse = coarse or self.coarse_inverse is None  # nothing to lag behind yet
         kernels.gather(fine_values, h.entry_permutation, self.data[:h.nnz_offset[1]])
-        kernels.galerkin(*self.pattern, h.entry_map, self.data, self.active, coarse)
+        kernels.galerkin(*self.pattern, h.entry_map, h.diagonal, self.data, self.active,
+                         coarse)
         kernels.inverse_diagonal(h.diagonal, self.data, self.inverse,
                                  h.cell_offset[-1] if coarse else h.sizes[0])
         if not coarse:

@@ -22,7 +22,7 @@ def gather(source, index, out):
 
 @jit
 def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_map,
-             data, active, coarse):
+             diagonal, data, active, coarse):
     r"""Mark the active rows of level 0 and, if ``coarse``, fill every coarse level in
     place.
 
@@ -40,7 +40,7 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
         active[i] = flag
     for lev in range(n_levels - 1):
         c0, c1 = cell_offset[lev], cell_offset[lev + 1]
-        p0, q0 = c0 + lev, cell_offset[lev + 1] + lev + 1
+        p0 = c0 + lev
         e0, e1 = nnz_offset[lev + 1], nnz_offset[lev + 2]
         nc = sizes[lev + 1]
         for k in range(unsigned(e0), unsigned(e1)):
@@ -60,9 +60,7 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_m
                 data[unsigned(e0 + entry_map[k])] += data[k]
         for I in range(nc):
             if not active[c1 + I]:
-                for k in range(indptr[q0 + I], indptr[q0 + I + 1]):
-                    if indices[e0 + k] == I:
-                        data[e0 + k] = 1.0
+                data[unsigned(diagonal[c1 + I])] = 1.0
 
 
 @jit
@@ -178,8 +176,7 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
     n = sizes[0]
     pattern = indptr[:n + 1]
     r = np.empty(n)
-    z = np.empty(n)
-    p = np.empty(n)
+    p = np.zeros(n)  # so the first update, with beta = 0, is p = z exactly
     q = np.empty(n)
     for i in range(n):
         if not active[i]:
@@ -202,13 +199,13 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
             bs[i] = r[i]
         vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate,
                last_colour, inverse, data, active, cinv, omega, xs, bs)
+        # z = xs[:n], the preconditioned residual
         rz_new = 0.0
         for i in range(n):
-            z[i] = xs[i]
-            rz_new += r[i] * z[i]
+            rz_new += r[i] * xs[i]
         beta = rz_new / rz if iterations > 0 else 0.0
         for i in range(n):
-            p[i] = z[i] + beta * p[i] if iterations > 0 else z[i]
+            p[i] = xs[i] + beta * p[i]
         rz = rz_new
         _matvec(pattern, indices, data, active, p, q)
         pq = 0.0
