@@ -510,3 +510,35 @@ def test_a_crash_inside_a_run_is_recorded_in_the_file(tmp_path, monkeypatch):
     with h5py.File(tmp_path / f"{NAME}.h5", "r") as f:
         assert f.attrs["ended"] == "crashed: IndexError: index 0 is out of bounds"
         assert f["history/t"].shape == (1,)
+
+
+def test_shipped_scenarios_are_the_package_data(tmp_path):
+    """The package reaches runs/ as its data directory (what ``pip install .`` copies;
+    .ci/run checks the non-editable install itself)."""
+    from importlib.resources import files
+
+    from phasetumour.core.paths import SHIPPED_RUNS
+
+    data = files("phasetumour") / "runs"
+    assert sorted(p.name for p in data.iterdir() if p.name.endswith(".toml")) == \
+        sorted(p.name for p in RUNS.glob("*.toml"))
+    assert SHIPPED_RUNS.samefile(RUNS)
+
+
+@pytest.mark.parametrize("given", [NAME, f"{NAME}.toml"])
+def test_run_a_shipped_scenario_by_name_from_anywhere(tmp_path, capsys, given):
+    """From a directory with no runs/ in it (the fixture's empty one)."""
+    rc = main(["run", given, "--out", str(tmp_path), *TINY])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    with h5py.File(tmp_path / f"{NAME}.h5", "r") as f:
+        assert f["history/t"].shape == (STEPS + 1,)
+        assert tomllib.loads(f.attrs["scenario"])["name"] == NAME
+
+
+def test_a_missing_name_is_still_a_missing_file(tmp_path, capsys):
+    rc = main(["run", "no-such-scenario", "--out", str(tmp_path)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert err.count("\n") == 1 and "no-such-scenario" in err
+    assert not any(tmp_path.iterdir())

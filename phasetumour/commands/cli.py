@@ -15,7 +15,7 @@ import numpy as np
 
 from ..core.errors import UserError
 from ..core.outputs import output_directory
-from ..core.paths import SHIPPED_RUNS
+from ..core.paths import SHIPPED_RUNS, scenario_path
 from ..core.solvers import get, names, solvers
 
 EXIT_USER_ERROR = 2
@@ -44,7 +44,8 @@ def cmd_run(args):
 
     overrides = [*(args.set or ()), *([f"solver={args.solver}"] if args.solver else [])]
     try:
-        scenario = load_scenario(args.file, overrides=overrides, t_end=args.t_end)
+        scenario = load_scenario(scenario_path(args.file), overrides=overrides,
+                                 t_end=args.t_end)
     except ScenarioError as exc:
         raise UserError(str(exc)) from None
     try:
@@ -137,8 +138,9 @@ def cmd_converge(args):
         raise UserError(f"--h-per-epsilon: must be > 0, got {args.h_per_epsilon}")
     couplings = ("paper", "consistent") if args.coupling == "both" else (args.coupling,)
     try:
-        base, table, label = study(args.file, sorted(args.epsilon, reverse=True),
-                                   args.h_per_epsilon, couplings, args.t_end, args.quiet)
+        base, table, label = study(scenario_path(args.file),
+                                   sorted(args.epsilon, reverse=True), args.h_per_epsilon,
+                                   couplings, args.t_end, args.quiet)
     except (ScenarioError, ValueError) as exc:
         raise UserError(str(exc)) from None
     except SimulationError as exc:
@@ -178,7 +180,7 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5")
-    run.add_argument("file", help="scenario TOML file")
+    run.add_argument("file", help="scenario TOML file, or the name of a shipped one (list)")
     run.add_argument("--out", default="out", help="output directory (default: out/)")
     run.add_argument("--t-end", type=float, help="override output.t_end")
     run.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",

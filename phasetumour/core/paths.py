@@ -1,7 +1,23 @@
-"""Where the shipped scenario files are: the one module that knows the source layout."""
+"""Where the shipped scenario files are: the one module that knows the source layout.
 
+The scenario files live in the repository's top-level ``runs/``; the package reaches them
+as its data directory ``phasetumour/runs`` (a link to ``../runs`` in a source checkout,
+copied into the wheel by ``pip install .``), so a non-editable install finds them from
+any directory.
+"""
+
+from importlib.resources import files
 from pathlib import Path
 
-#: The repository's ``runs/`` directory of scenario files, beside the package in a source
-#: checkout or an editable install (issue 15 makes them package data).
-SHIPPED_RUNS = Path(__file__).resolve().parents[2] / "runs"
+#: The shipped scenario files (a real directory: the package is never run from a zip).
+SHIPPED_RUNS = Path(str(files("phasetumour") / "runs"))
+
+
+def scenario_path(file):
+    """``file`` if it exists, else the shipped scenario of that name (``merging`` or
+    ``merging.toml``), else ``file`` unchanged (its loader then names it as missing)."""
+    path = Path(file)
+    if path.exists() or path.parent != Path("."):
+        return path
+    shipped = SHIPPED_RUNS / (path.name if path.suffix == ".toml" else f"{path.name}.toml")
+    return shipped if shipped.is_file() else path
