@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from phasetumour.core.errors import SimulationError
+from phasetumour.core.guard import require_finite
 from phasetumour.core.model import mass_balance_rhs
 
 from . import bulk, curve, front, spacing
@@ -99,6 +100,7 @@ class ParametricStepper:
             kappa = front.step_curvature(state.X, X_new, state.u, m.alpha, m.b, self.dt,
                                          m.beta, m.gamma)
         self.timings["front"] += time.perf_counter() - start
+        require_finite(X=X_new, kappa=kappa)  # before the spacing control meets a NaN
         start = time.perf_counter()
         X_new, (kappa,) = spacing.respace(X_new, self.target, values=(kappa,))
         crossed = curve.self_intersects(X_new)
@@ -114,6 +116,7 @@ class ParametricStepper:
                 f"the tissue has shrunk to area {area:.3g} at t = {t:g}, fewer than "
                 f"{MIN_CELLS} cells of the bulk grid (h_bulk = {self.config.h_bulk:g})")
         solution = self._solve(X_new, kappa, start=state.solution)
+        require_finite(u=solution.vertex_u)
         state.t, state.step, state.X, state.kappa = t, state.step + 1, X_new, kappa
         state.u, state.solution = solution.vertex_u, solution
 

@@ -1,7 +1,8 @@
 """HDF5 run files: the layout every solver writes and every reader relies on.
 
 Root attributes ``scenario`` (the TOML text as run), ``solver``, ``version``, and at the
-end ``ended`` (why the run stopped) and ``wall_seconds``; group
+end ``ended`` (why the run stopped) and ``wall_seconds``, with ``last_good_snapshot`` and
+``last_good_t`` when a solver stopped the run (that snapshot has ``last_good = True``); group
 ``history`` of 1-D float datasets extended every step; groups ``snapshots/000000``, ...
 each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
 """
@@ -90,6 +91,16 @@ class RunWriter:
         self.flush()
         return index
 
+    def mark_last_good(self):
+        """Mark the last snapshot as the last good state of a run a solver stopped
+        (attribute ``last_good`` on it); returns the root attributes that say so."""
+        index = len(self.snapshots) - 1
+        if index < 0:
+            return {}
+        group = self.snapshots[f"{index:06d}"]
+        group.attrs["last_good"] = True
+        return {"last_good_snapshot": index, "last_good_t": float(group.attrs["t"])}
+
     def flush(self):
         self._write_rows()
         self.file.flush()
@@ -145,6 +156,9 @@ def summary(path):
         snaps = sorted(f["snapshots"].items())
         times = ", ".join(f"{g.attrs['t']:g}" for _, g in snaps)
         lines.append(f"snapshots: {len(snaps)} at t = {times}")
+        if "last_good_snapshot" in attrs:
+            lines.append(f"  the solver stopped: snapshot {int(attrs['last_good_snapshot'])} "
+                         f"(t = {float(attrs['last_good_t']):g}) is the last good state")
         if snaps:
             last = snaps[-1][1]
             lines.append("  last: " + ", ".join(f"{k} {last[k].shape}" for k in last))

@@ -28,8 +28,10 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
     -------
     state : the final state
     reason : str
-        ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message>"`` (a
-        ``RuntimeError``, such as :class:`~phasetumour.core.errors.SimulationError`).
+        ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message> [step N, from t =
+        T]"`` (a ``RuntimeError``, such as :class:`~phasetumour.core.errors.SimulationError`,
+        in step N, which started at T; ``state`` is then the last good state, after step
+        N - 1).
 
     Any other exception is a bug: the trackers still finish (with the reason
     ``"crashed: <type>: <message>"``, so a run file says so) and the exception propagates.
@@ -53,7 +55,8 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
     except KeyboardInterrupt:
         reason = "interrupted"
     except RuntimeError as exc:
-        reason = f"error: {exc}"
+        # the state is still the last good one: the step that failed is the next
+        reason = f"error: {exc} [step {state.step + 1}, from t = {state.t:.10g}]"
     except Exception as exc:
         reason = f"crashed: {type(exc).__name__}: {exc}"
         raise

@@ -82,11 +82,16 @@ class SnapshotTracker:
                 self.next_index += 1
 
     def finish(self, state, reason):
+        marks = {}
         try:
             if state.step != self.last_step:
                 self._write(state)
+            if reason.startswith("error"):
+                # the loop keeps the state before the failed step: the last snapshot
+                # is that state, the last good one
+                marks = self.writer.mark_last_good()
         finally:
-            self.writer.close(ended=reason)
+            self.writer.close(ended=reason, **marks)
 
 
 class ProgressTracker:

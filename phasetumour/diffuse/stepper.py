@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from ..core.errors import SimulationError
+from ..core.guard import require_finite
 from ..core.model import mass_balance_rhs
 from ..grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
 from ..grid.transfer import Transfer
@@ -128,6 +129,7 @@ class PhaseFieldStepper:
         if self.model.beta > 0:
             kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa_tilde, dt)
         self.timings["allen_cahn"] += time.perf_counter() - start
+        require_finite(phi=phi, kappa=kappa)  # before the regrid and the pressure meet it
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
         self.last["ac_residual"] = self.allen_cahn.last_residual
         self.last["dt"] = dt
@@ -141,6 +143,7 @@ class PhaseFieldStepper:
         if np.any(new.margin[np.abs(new.phi) < 1.0] < self.guard):
             self.regrid(new)
         self._solve_pressure(new)
+        require_finite(u=new.u)
         state.take(new)
 
     def regrid(self, state):
