@@ -230,6 +230,26 @@ def _solve_box(multigrid, rhs, box, tol, maxiter, guess=None):
     return u[box], iterations
 
 
+@dataclass
+class WarmStart:
+    """What :func:`solve` reads of its ``start``: the cut cells and the finite-volume
+    values on them."""
+
+    geometry: CutCells
+    u_fv: np.ndarray
+
+
+def warm_start(vertices, h, u_fv):
+    """A ``start`` for :func:`solve` made from the finite-volume values ``u_fv`` of a
+    solve on the polygon ``vertices`` with cells of size ``h`` (what a run file keeps
+    to resume): the cut cells are rebuilt, as that solve built them."""
+    geom = cut_cells(np.asarray(vertices, dtype=float), float(h))
+    u_fv = np.asarray(u_fv, dtype=float)
+    if u_fv.shape != (geom.n_cells,):
+        raise ValueError(f"{u_fv.size} values for the {geom.n_cells} cut cells of the polygon")
+    return WarmStart(geom, u_fv)
+
+
 def _guess(geom, start):
     """The values of the solution ``start`` (same ``h``) interpolated onto ``geom``'s cells."""
     old = start.geometry

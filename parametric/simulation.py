@@ -132,6 +132,20 @@ class ParametricStepper:
                 "vertices": float(len(state.X)),
                 "pressure_iterations": float(self.last["pressure_iterations"])}
 
+    def checkpoint(self, state):
+        """What a continuation needs besides :meth:`snapshot` (arrays, attributes): the
+        finite-volume values the next solve starts from, and the spacing target."""
+        return {"u_fv": state.solution.u_fv}, {"target": self.target}
+
+    def restore(self, t, step, arrays, resume_arrays, resume_attrs):
+        """The state of a :meth:`snapshot` with its :meth:`checkpoint`; the bulk
+        geometry is rebuilt from the polygon, as the solve made it."""
+        X = np.array(arrays["X"], dtype=np.float64)
+        self.target = float(resume_attrs["target"])
+        solution = bulk.warm_start(X, self.config.h_bulk, resume_arrays["u_fv"])
+        return FrontState(float(t), int(step), X, np.array(arrays["kappa"], dtype=np.float64),
+                          np.array(arrays["u_vertices"], dtype=np.float64), solution)
+
     def snapshot(self, state):
         """Vertices ``X`` (N, 2), ``u_vertices``, ``kappa`` and the bulk cells."""
         s = state.solution

@@ -2,8 +2,6 @@
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from .core.model import Model
 from .core.runfile import RunWriter
 from .core.solvers import Stepper, get
@@ -27,24 +25,68 @@ def prepare(scenario):
     Everything that can refuse a scenario happens here, before any file is opened;
     ``ValueError`` (or :class:`~phasetumour.core.errors.SimulationError`) names the problem.
     """
-    model = Model(**scenario.model)
-    shape = make_shape(scenario.initial)
-    solver = get(scenario.solver)
-    stepper = solver.make_stepper(model, shape, scenario.settings[solver.table])
+    stepper = make_stepper(scenario)
     return Job(scenario, stepper, stepper.initial_state())
 
 
-def execute(job, path, quiet=False):
-    """Run ``job`` to its end time writing ``path``; returns the final state and why it ended."""
+def make_stepper(scenario):
+    """The stepper of ``scenario``'s solver, before any state."""
+    solver = get(scenario.solver)
+    return solver.make_stepper(Model(**scenario.model), make_shape(scenario.initial),
+                               scenario.settings[solver.table])
+
+
+def execute(job, path, quiet=False, checkpoint=None):
+    """Run ``job`` to its end time writing ``path``; returns the final state and why it
+    ended. With ``checkpoint`` (:func:`resume`) the run continues in its file."""
     scenario, stepper = job.scenario, job.stepper
-    writer = RunWriter(path, scenario.text, scenario.solver)
-    trackers = [HistoryTracker(writer, stepper),
+    if checkpoint is None:
+        writer = RunWriter(path, scenario.text, scenario.solver)
+    else:
+        writer = RunWriter.reopen(path, checkpoint.index + 1, checkpoint.step + 1,
+                                  scenario.text)
+    previous = None if checkpoint is None else checkpoint.previous_row
+    trackers = [HistoryTracker(writer, stepper, previous),
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
-                SnapshotTracker(writer, stepper, scenario.output.snapshot_every)]
+                SnapshotTracker(writer, stepper, scenario.output.snapshot_every,
+                                resumed=checkpoint is not None)]
     out = scenario.output
     stops = ()
     if getattr(stepper, "adaptive", False):
         # an adaptive stepper ends a step at each snapshot time
-        stops = out.snapshot_every * np.arange(1, int(out.t_end / out.snapshot_every) + 1)
+        # at k * every rounded to 12 digits, so that 3 * 0.1 is the t_end = 0.3 of a run
+        # stopped there to be resumed: both then take the same steps
+        every = out.snapshot_every
+        stops = [float(f"{k * every:.12g}")
+                 for k in range(1, int(out.t_end / every * (1 + 1e-12)) + 1)]
     return run(stepper, out.t_end, trackers, state=job.state, stops=stops)
 
+
+
+def resume(path, t_end=None):
+    """The job that continues the run file ``path`` (to ``t_end``, by default its
+    scenario's) and its :class:`~phasetumour.core.resume.Checkpoint`, for :func:`execute`.
+    Everything that can refuse happens here, before the file is opened for writing:
+    :class:`~phasetumour.core.errors.UserError` says why."""
+    from .core.errors import UserError
+    from .core.resume import read_checkpoint
+    from .scenario import ScenarioError, loads_scenario
+
+    checkpoint = read_checkpoint(path)
+    try:
+        scenario = loads_scenario(checkpoint.text, t_end=t_end)
+    except ScenarioError as exc:
+        raise UserError(f"{path}: cannot resume: its scenario does not load: {exc}") from None
+    if not scenario.output.t_end > checkpoint.t * (1 + 1e-12):
+        raise UserError(f"{path}: cannot resume: the run is at t = {checkpoint.t:g}, not "
+                        f"before t_end = {scenario.output.t_end:g}; give a later --t-end")
+    stepper = make_stepper(scenario)
+    if not hasattr(stepper, "restore"):
+        raise UserError(f"{path}: cannot resume: solver {scenario.solver} cannot resume")
+    try:
+        state = stepper.restore(checkpoint.t, checkpoint.step, checkpoint.arrays,
+                                checkpoint.resume_arrays, checkpoint.resume_attrs)
+    except (KeyError, ValueError) as exc:
+        raise UserError(f"{path}: cannot resume: its checkpoint does not fit its "
+                        f"scenario ({exc})") from None
+    return Job(scenario, stepper, state), checkpoint

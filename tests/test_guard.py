@@ -73,8 +73,9 @@ def _stopped(tmp_path, capsys, solver, needle):
         assert f.attrs["last_good_snapshot"] == len(snaps) - 1
         assert f.attrs["ended"].startswith("error: ")
         assert f["history/t"].shape == (FAILING_STEP,)  # t = 0 and the good steps
-        for key in last:
-            assert np.all(np.isfinite(last[key][()])), key
+        for key, value in last.items():
+            if isinstance(value, h5py.Dataset):
+                assert np.all(np.isfinite(value[()])), key
     assert "is the last good state" in summary(path)
 
 

@@ -40,21 +40,35 @@ def cmd_run(args):
     from ..scenario import ScenarioError, load_scenario
     from ..core.errors import SimulationError
     from ..core.runfile import read_history
-    from ..simulation import execute, prepare
+    from ..simulation import execute, prepare, resume
 
     overrides = [*(args.set or ()), *([f"solver={args.solver}"] if args.solver else [])]
+    checkpoint = None
+    if args.resume is not None:
+        given = [name for name, value in (("FILE", args.file), ("--set", args.set),
+                                          ("--solver", args.solver), ("--out", args.out))
+                 if value]
+        if given:
+            raise UserError(f"run --resume: {', '.join(given)} cannot be given: a run "
+                            "continues with its own settings, in its own file")
+        job, checkpoint = resume(args.resume, args.t_end)
+        path = Path(args.resume)
+    else:
+        if args.file is None:
+            raise UserError("run: the following arguments are required: file (or --resume FILE.h5)")
+        try:
+            scenario = load_scenario(scenario_path(args.file), overrides=overrides,
+                                     t_end=args.t_end)
+        except ScenarioError as exc:
+            raise UserError(str(exc)) from None
+        try:
+            job = prepare(scenario)
+        except (ValueError, SimulationError) as exc:
+            raise UserError(f"{args.file}: {exc}") from None
+        path = _output_path(args.out or "out", scenario.name)
+    scenario = job.scenario
     try:
-        scenario = load_scenario(scenario_path(args.file), overrides=overrides,
-                                 t_end=args.t_end)
-    except ScenarioError as exc:
-        raise UserError(str(exc)) from None
-    try:
-        job = prepare(scenario)
-    except (ValueError, SimulationError) as exc:
-        raise UserError(f"{args.file}: {exc}") from None
-    path = _output_path(args.out, scenario.name)
-    try:
-        state, reason = execute(job, path, quiet=args.quiet)
+        state, reason = execute(job, path, quiet=args.quiet, checkpoint=checkpoint)
     except OSError as exc:
         raise UserError(f"{path}: cannot write ({exc})") from None
     last = job.stepper.diagnostics(state)
@@ -180,8 +194,11 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5")
-    run.add_argument("file", help="scenario TOML file, or the name of a shipped one (list)")
-    run.add_argument("--out", default="out", help="output directory (default: out/)")
+    run.add_argument("file", nargs="?",
+                     help="scenario TOML file, or the name of a shipped one (list)")
+    run.add_argument("--resume", metavar="FILE.h5",
+                     help="continue this run file from its last snapshot (to --t-end)")
+    run.add_argument("--out", help="output directory (default: out/)")
     run.add_argument("--t-end", type=float, help="override output.t_end")
     run.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                      help="override one scenario value (repeatable)")

@@ -17,6 +17,9 @@ import numpy as np
 from .. import __version__
 from .errors import UserError
 
+#: Version of the layout: 2 marks whole snapshots ``complete`` and may hold checkpoints.
+FORMAT = 2
+
 
 def _locked(exc):
     return isinstance(exc, OSError) and "lock" in str(exc)
@@ -54,11 +57,40 @@ class RunWriter:
         self.file.attrs["scenario"] = scenario_text
         self.file.attrs["solver"] = solver
         self.file.attrs["version"] = __version__
+        self.file.attrs["format"] = FORMAT
         self.history = self.file.create_group("history")
         self.snapshots = self.file.create_group("snapshots")
         self.flush_seconds = flush_seconds
         self._rows = []
+        # the skeleton on disk at once: a process killed before the first flush would
+        # leave a superblock pointing at object headers never written
+        self.file.flush()
         self._last_flush = self._opened = time.monotonic()
+
+    @classmethod
+    def reopen(cls, path, snapshots, rows, scenario_text, flush_seconds=1.0):
+        """Continue writing the run file ``path`` after its first ``snapshots`` snapshots
+        and ``rows`` history rows (what :mod:`phasetumour.core.resume` resumes from):
+        anything written after them, and the marks of how the run ended, are removed;
+        the wall time goes on from the file's."""
+        _refuse_if_in_use(str(path))
+        self = cls.__new__(cls)
+        self.path = str(path)
+        self.file = h5py.File(self.path, "a")
+        self.history, self.snapshots = self.file["history"], self.file["snapshots"]
+        for name in sorted(self.snapshots)[snapshots:]:
+            del self.snapshots[name]
+        for column in self.history.values():
+            column.resize((min(rows, column.shape[0]),))
+        for key in ("ended", "last_good_snapshot", "last_good_t"):
+            self.file.attrs.pop(key, None)
+        self.file.attrs["scenario"] = scenario_text
+        self.flush_seconds = flush_seconds
+        self._rows = []
+        self._last_flush = time.monotonic()
+        self._opened = self._last_flush - float(self.file.attrs.pop("wall_seconds", 0.0))
+        self.file.flush()
+        return self
 
     def append_history(self, row):
         """Add one row (a mapping of names to floats). Rows are buffered and written in
@@ -80,15 +112,28 @@ class RunWriter:
             ds[start:] = [row[key] for row in self._rows]
         self._rows = []
 
-    def write_snapshot(self, t, arrays):
-        """Store the arrays of one snapshot at time ``t``; returns its index."""
+    def write_snapshot(self, t, arrays, step=None, resume=None):
+        """Store the arrays of one snapshot at time ``t`` after ``step`` steps, with
+        ``resume`` = (arrays, attributes) of the solver's checkpoint in its group
+        ``resume``; returns its index.
+
+        The attribute ``complete`` is set last, after everything else reached the file:
+        a run killed while writing leaves a snapshot without it, which readers skip.
+        """
         index = len(self.snapshots)
         group = self.snapshots.create_group(f"{index:06d}")
         group.attrs["t"] = float(t)
-        for key, value in arrays.items():
-            group.create_dataset(key, data=np.asarray(value), compression="gzip",
-                                 compression_opts=1, shuffle=True)
+        if step is not None:
+            group.attrs["step"] = int(step)
+        _store(group, arrays)
+        if resume is not None:
+            resume_arrays, resume_attrs = resume
+            sub = _store(group.create_group("resume"), resume_arrays)
+            for key, value in resume_attrs.items():
+                sub.attrs[key] = value
         self.flush()
+        group.attrs["complete"] = True
+        self.file.flush()
         return index
 
     def mark_last_good(self):
@@ -114,6 +159,26 @@ class RunWriter:
         for key, value in attrs.items():
             self.file.attrs[key] = value
         self.file.close()
+
+
+def _store(group, arrays):
+    for key, value in arrays.items():
+        group.create_dataset(key, data=np.asarray(value), compression="gzip",
+                             compression_opts=1, shuffle=True)
+    return group
+
+
+def complete_snapshots(f):
+    """The snapshot groups of the open run file ``f`` that were written whole, in order
+    (every one in a file of the format before the ``complete`` mark)."""
+    legacy = "format" not in f.attrs
+    return [g for _, g in sorted(f["snapshots"].items())
+            if legacy or g.attrs.get("complete", False)]
+
+
+def snapshot_arrays(group):
+    """The datasets of a snapshot group (its ``resume`` group left out)."""
+    return {k: v[()] for k, v in group.items() if isinstance(v, h5py.Dataset)}
 
 
 def read_history(path):
@@ -153,15 +218,19 @@ def summary(path):
                 r = r[np.isfinite(r)]
                 lines.append(f"  mass_residual |d area/dt - (Q perimeter - area + gamma "
                              f"int kappa)|: mean {r.mean():.3g}  max {r.max():.3g}")
-        snaps = sorted(f["snapshots"].items())
-        times = ", ".join(f"{g.attrs['t']:g}" for _, g in snaps)
+        snaps = complete_snapshots(f)
+        times = ", ".join(f"{g.attrs['t']:g}" for g in snaps)
         lines.append(f"snapshots: {len(snaps)} at t = {times}")
+        partial = len(f["snapshots"]) - len(snaps)
+        if partial:
+            lines.append(f"  {partial} snapshot{'s' * (partial > 1)} written in part (the run "
+                         "was killed while writing), left out")
         if "last_good_snapshot" in attrs:
             lines.append(f"  the solver stopped: snapshot {int(attrs['last_good_snapshot'])} "
                          f"(t = {float(attrs['last_good_t']):g}) is the last good state")
         if snaps:
-            last = snaps[-1][1]
-            lines.append("  last: " + ", ".join(f"{k} {last[k].shape}" for k in last))
+            last = snapshot_arrays(snaps[-1])
+            lines.append("  last: " + ", ".join(f"{k} {v.shape}" for k, v in last.items()))
     return "\n".join(lines)
 
 
@@ -225,6 +294,6 @@ def read_run(path):
             raise ValueError(f"{path}: its scenario does not load: {exc}") from None
         solver = str(f.attrs.get("solver", scenario.solver))
         history = {k: f["history"][k][()] for k in f["history"]}
-        snapshots = [Snapshot(float(g.attrs["t"]), {k: g[k][()] for k in g})
-                     for _, g in sorted(f["snapshots"].items())]
+        snapshots = [Snapshot(float(g.attrs["t"]), snapshot_arrays(g))
+                     for g in complete_snapshots(f)]
     return RunFile(str(path), scenario, solver, history, snapshots)

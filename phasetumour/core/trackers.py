@@ -18,9 +18,12 @@ class _History:
     (``eq_mass_conserv_other_prop``; NaN on the first row). Subclasses decide where rows go.
     """
 
-    def __init__(self, stepper):
+    def __init__(self, stepper, previous=None):
+        # a resumed run passes the file's last row: it is not written again, and the
+        # next residual is taken against it
         self.stepper = stepper
-        self._previous = None
+        self._previous = previous
+        self._resumed = previous is not None
 
     def _row(self, state):
         row = self.stepper.diagnostics(state)
@@ -33,7 +36,8 @@ class _History:
         return row
 
     def start(self, state, n_steps):
-        self._emit(self._row(state))
+        if not self._resumed:
+            self._emit(self._row(state))
 
     def step(self, state):
         self._emit(self._row(state))
@@ -45,8 +49,8 @@ class _History:
 class HistoryTracker(_History):
     """Append the history row to the run file every step."""
 
-    def __init__(self, writer, stepper):
-        super().__init__(stepper)
+    def __init__(self, writer, stepper, previous=None):
+        super().__init__(stepper, previous)
         self.writer = writer
 
     def _emit(self, row):
@@ -54,32 +58,46 @@ class HistoryTracker(_History):
 
 
 class SnapshotTracker:
-    """Write snapshots at ``t = 0, every, 2 every, ...`` and of the final state."""
+    """Write snapshots at ``t = 0, every, 2 every, ...`` and of the final state, each
+    with the stepper's checkpoint (``stepper.checkpoint(state)``, if it has one), so a
+    run can be resumed from any of them. ``resumed``: the run continues from a
+    snapshot already in the file, which is not written again."""
 
-    def __init__(self, writer, stepper, every):
+    def __init__(self, writer, stepper, every, resumed=False):
         self.writer, self.stepper, self.every = writer, stepper, every
+        self.resumed = resumed
         self.next_index = 0
         self.last_step = -1
 
     def _write(self, state):
-        self.writer.write_snapshot(state.t, self.stepper.snapshot(state))
+        checkpoint = getattr(self.stepper, "checkpoint", None)
+        self.writer.write_snapshot(state.t, self.stepper.snapshot(state), step=state.step,
+                                   resume=checkpoint(state) if checkpoint else None)
         self.last_step = state.step
 
     def start(self, state, n_steps):
-        self._write(state)
         self.next_index = 1
+        if self.resumed:
+            self.last_step = state.step
+            self._advance(state)
+        else:
+            self._write(state)
 
-    def step(self, state):
+    def _slack(self):
         # Fixed steps: half a step of slack, so round-off never skips a snapshot time.
         # A stepper that chooses its steps ends one exactly at each snapshot time.
         if getattr(self.stepper, "adaptive", False):
-            slack = 1e-12 * max(1.0, self.next_index * self.every)
-        else:
-            slack = 0.5 * self.stepper.dt
-        if state.t >= self.next_index * self.every - slack:
+            return 1e-12 * max(1.0, self.next_index * self.every)
+        return 0.5 * self.stepper.dt
+
+    def _advance(self, state):
+        while self.next_index * self.every - self._slack() <= state.t:
+            self.next_index += 1
+
+    def step(self, state):
+        if state.t >= self.next_index * self.every - self._slack():
             self._write(state)
-            while self.next_index * self.every - slack <= state.t:
-                self.next_index += 1
+            self._advance(state)
 
     def finish(self, state, reason):
         marks = {}
@@ -113,7 +131,8 @@ class ProgressTracker:
                         bar_format="{l_bar}{bar}| t={postfix[0]:.4g}/{postfix[1]:g} "
                                    "[{elapsed}<{remaining}" +
                                    ("]" if self.by_time else ", {rate_fmt}]"),
-                        postfix=[state.t, self.t_end], mininterval=0.25)
+                        postfix=[state.t, self.t_end], mininterval=0.25,
+                        initial=state.t if self.by_time else state.step)
 
     def step(self, state):
         if self.bar is not None:

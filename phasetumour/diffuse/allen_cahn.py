@@ -178,6 +178,20 @@ class AllenCahn:
         self._previous = (grid, phi_old, dt)
         return phi
 
+    def resume_data(self, grid):
+        """The previous step's start field when the next step on ``grid`` extrapolates
+        from it (arrays, attributes; both empty otherwise)."""
+        if self._previous is None or self._previous[0] is not grid:
+            return {}, {}
+        return {"previous_phi": self._previous[1]}, {"previous_dt": self._previous[2]}
+
+    def restore(self, grid, arrays, attrs):
+        """Undo :meth:`resume_data` on ``grid``."""
+        self._previous = None
+        if "previous_phi" in arrays:
+            self._previous = (grid, np.array(arrays["previous_phi"], dtype=np.float64),
+                              float(attrs["previous_dt"]))
+
     def _inverse_diagonal(self, grid, dt):
         """The reciprocal of the matrix diagonal on ``grid`` for the step ``dt`` (kept
         while both are)."""

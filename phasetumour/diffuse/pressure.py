@@ -100,6 +100,32 @@ class PressureSolver:
         self.rebuilds += 1
         self._grid_seconds = time.perf_counter() - start
 
+    def resume_data(self):
+        """What the next solve depends on besides the fields (arrays, attributes): the
+        warm start, the fields the lagged coarse operators were built from and the
+        counters of the rebuild rule."""
+        arrays = {"warm": self._warm}
+        if self._since_coarse:  # else they are the fields of the last solve, the state's
+            arrays["coarse_phi"], arrays["coarse_kappa"] = self._coarse_fields
+        return (arrays, {"since_coarse": self._since_coarse,
+                         "last_iterations": self._last_iterations,
+                         "coarse_iterations": self._coarse_iterations})
+
+    def restore(self, grid, arrays, attrs, phi, kappa):
+        """Become the solver that wrote :meth:`resume_data` on ``grid`` after solving
+        for ``phi`` and ``kappa``: the coarse operators are rebuilt from the fields they
+        were built from, so the next solve is the same to the bit."""
+        self.set_grid(grid)
+        fields = (arrays["coarse_phi"], arrays["coarse_kappa"]) if "coarse_phi" in arrays \
+            else (phi, kappa)
+        self.assemble(*fields)
+        self.multigrid.refresh(self.matrix.data, True)
+        self._coarse_fields = fields
+        self._warm = np.array(arrays["warm"], dtype=np.float64)
+        self._since_coarse = int(attrs["since_coarse"])
+        self._last_iterations = int(attrs["last_iterations"])
+        self._coarse_iterations = int(attrs["coarse_iterations"])
+
     @property
     def unmasked(self):
         """The last solution before the masking where :math:`\varphi = -1` (``None``
@@ -158,6 +184,7 @@ class PressureSolver:
         self._warm = u
         self._last_iterations = iterations
         if coarse:
+            self._coarse_fields = (phi, kappa)
             # the reference is a warm solve's count: a fresh grid's first solve goes to
             # tol and takes several times as many
             self._coarse_iterations = self.maxiter if fresh else iterations

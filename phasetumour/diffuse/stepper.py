@@ -17,7 +17,8 @@ import numpy as np
 from ..core.errors import SimulationError
 from ..core.guard import require_finite
 from ..core.model import mass_balance_rhs
-from ..grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
+from ..grid.refinement import (Levels, fine_margin, grid_for_phase, grid_for_shape,
+                               grid_from_cells)
 from ..grid.transfer import Transfer
 from .allen_cahn import AllenCahn
 from .kernels import diffuse_measures
@@ -203,6 +204,31 @@ class PhaseFieldStepper:
                 "ac_sweeps": float(self.last["ac_sweeps"]),
                 "ac_residual": float(self.last["ac_residual"]),
                 "dt": float(self.last["dt"])}
+
+    def checkpoint(self, state):
+        """What a continuation needs besides :meth:`snapshot` to take the same steps to
+        the bit (arrays, attributes): the solvers' hidden state and the step size."""
+        ac_arrays, ac_attrs = self.allen_cahn.resume_data(state.grid)
+        p_arrays, p_attrs = self.pressure.resume_data()
+        return ({**ac_arrays, **{f"pressure_{k}": v for k, v in p_arrays.items()}},
+                {**ac_attrs, **{f"pressure_{k}": v for k, v in p_attrs.items()},
+                 "control_dt": self.control.dt})
+
+    def restore(self, t, step, arrays, resume_arrays, resume_attrs):
+        """The state of a :meth:`snapshot` with its :meth:`checkpoint`, the solvers
+        made as they were then."""
+        grid = grid_from_cells(self.levels, arrays["x"], arrays["y"], arrays["h"])
+        state = State(float(t), int(step), grid, np.array(arrays["phi"], dtype=np.float64),
+                      np.array(arrays["u"], dtype=np.float64),
+                      np.array(arrays["kappa"], dtype=np.float64), fine_margin(grid, self.levels))
+        self.allen_cahn.restore(grid, resume_arrays, resume_attrs)
+        prefix = "pressure_"
+        self.pressure.restore(
+            grid, {k[len(prefix):]: v for k, v in resume_arrays.items() if k.startswith(prefix)},
+            {k[len(prefix):]: v for k, v in resume_attrs.items() if k.startswith(prefix)},
+            state.phi, state.kappa_tilde)
+        self.control.dt = float(resume_attrs["control_dt"])
+        return state
 
     def snapshot(self, state):
         """Arrays of a snapshot: cell centres and sizes, phi and u."""

@@ -195,6 +195,14 @@ def build_quadtree(box, base_level, max_level, rules):
     nodes = _balance(_refine(base_level, max_level, split), base_level, max_level)
     level, keys = _leaves(nodes, base_level, max_level)
     i, j = _decode(keys, level)
+    return from_leaves(box, max_level, level, i, j)
+
+
+def from_leaves(box, max_level, level, i, j):
+    """The quadtree whose leaves are the cells ``(level, i, j)``, in any order (they
+    must tile the box and be 2:1 balanced, as the leaves of a built tree are): the same
+    arrays, in the same Morton order, as the tree they came from."""
+    level, i, j = (np.asarray(a, dtype=np.int64) for a in (level, i, j))
     shift = max_level - level
     morton = morton_key(i << shift, j << shift)
     order = np.argsort(morton, kind="stable")

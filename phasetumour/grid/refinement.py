@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .quadtree import build_quadtree, cell_size, level_for
+from .quadtree import build_quadtree, cell_size, from_leaves, level_for
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,26 @@ def grid_for_phase(levels, grid, phi, buffer):
     """Quadtree adapted to the phase field ``phi`` living on ``grid``."""
     return build_quadtree(levels.box, levels.coarse, levels.fine,
                           phase_rules(levels, grid, phi, buffer))
+
+
+def grid_from_cells(levels, x, y, h):
+    """The quadtree whose leaves have centres ``x, y`` and sizes ``h`` (a snapshot's):
+    the grid that was, to the bit, or ``ValueError`` if they are not such leaves."""
+    box = levels.box
+    level = np.rint(np.log2(2.0 * box / np.asarray(h))).astype(np.int64)
+    size = 2.0 * box / np.left_shift(1, level)
+    i = np.rint((np.asarray(x) + box) / size - 0.5).astype(np.int64)
+    j = np.rint((np.asarray(y) + box) / size - 0.5).astype(np.int64)
+    fits = (level.size > 0 and level.min() >= 0 and level.max() <= levels.fine
+            and np.array_equal(size, h) and np.array_equal(-box + (i + 0.5) * size, x)
+            and np.array_equal(-box + (j + 0.5) * size, y)
+            and np.isclose(np.sum(size * size), 4.0 * box * box, rtol=1e-12, atol=0.0))
+    if not fits:
+        raise ValueError("the cells are not leaves of this scenario's quadtree")
+    grid = from_leaves(box, levels.fine, level, i, j)
+    if not (np.array_equal(grid.x, x) and np.array_equal(grid.y, y)):
+        raise ValueError("the cells are not in the order of this scenario's quadtree")
+    return grid
 
 
 def fine_margin(grid, levels):
