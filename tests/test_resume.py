@@ -122,7 +122,7 @@ def _set_version(path):
 def _drop_checkpoints(path):
     with h5py.File(path, "a") as f:
         for g in f["snapshots"].values():
-            del g["resume"]
+            g.pop("resume", None)
 
 
 def _truncate(path):
@@ -170,7 +170,7 @@ def test_a_writer_killed_at_random_moments_leaves_whole_snapshots(tmp_path):
     """SIGKILL at 10 random moments of a writer that spends most of its time writing
     snapshots (large, compressed), from before the first to inside the sixth: every file
     opens, each snapshot the writer had finished is whole and reads back exactly as
-    written, with the history up to it."""
+    written, with the history up to it, and the last has the checkpoint to resume from."""
     script = tmp_path / "writer.py"
     script.write_text(WRITER)
     rng = random.Random(15)
@@ -189,11 +189,14 @@ def test_a_writer_killed_at_random_moments_leaves_whole_snapshots(tmp_path):
         with h5py.File(path, "r") as f:
             whole = complete_snapshots(f)
             assert len(whole) >= (finished if trial else 0)
+            if whole:  # the last whole snapshot keeps its checkpoint
+                assert "resume" in whole[-1]
             expected = np.random.default_rng(0)
             for g in whole:
                 cells = expected.random(120_000)
                 assert np.array_equal(g["phi"][()], cells)
-                assert np.array_equal(g["resume/warm"][()], cells)
+                if g is whole[-1]:  # older ones are dropped (their space reused)
+                    assert np.array_equal(g["resume/warm"][()], cells)
                 assert f["history/t"].shape[0] >= g.attrs["step"] + 1
 
 

@@ -1,8 +1,9 @@
 """Continue a run from its file (``run --resume``), to the bit.
 
-Every snapshot a solver writes carries a checkpoint (its group ``resume``: what the
-solver's next step depends on besides the snapshot's fields) and the step count, and is
-marked ``complete`` once all of it is in the file. A run continues from the last whole
+Every snapshot a solver writes carries the step count and a checkpoint (its group
+``resume``: what the solver's next step depends on besides the snapshot's fields), and is
+marked ``complete`` once all of it is in the file; the previous snapshot's checkpoint is
+dropped then, so the file holds one. A run continues from the last whole
 snapshot: the history rows and any snapshot written after it are dropped, the stepper is
 made from the scenario in the file and restored, and the steps that follow are the ones
 the run would have taken had it never stopped.
@@ -51,8 +52,10 @@ def read_checkpoint(path):
             version = str(f.attrs.get("version", "?"))
             if version != __version__:
                 raise refuse(f"written by phasetumour {version}, this is {__version__}")
-            whole = [g for g in complete_snapshots(f) if "resume" in g and "step" in g.attrs]
-            if not whole:
+            # only the last whole snapshot's checkpoint counts: older ones are dropped
+            # as newer ones are written, and their space reused
+            whole = complete_snapshots(f)
+            if not whole or "resume" not in whole[-1] or "step" not in whole[-1].attrs:
                 raise refuse("no whole snapshot with a checkpoint to continue from")
             last = whole[-1]
             step = int(last.attrs["step"])

@@ -115,7 +115,7 @@ class RunWriter:
     def write_snapshot(self, t, arrays, step=None, resume=None):
         """Store the arrays of one snapshot at time ``t`` after ``step`` steps, with
         ``resume`` = (arrays, attributes) of the solver's checkpoint in its group
-        ``resume``; returns its index.
+        ``resume`` (which then leaves the earlier snapshots); returns its index.
 
         The attribute ``complete`` is set last, after everything else reached the file:
         a run killed while writing leaves a snapshot without it, which readers skip.
@@ -134,6 +134,12 @@ class RunWriter:
         self.flush()
         group.attrs["complete"] = True
         self.file.flush()
+        if resume is not None:
+            # one checkpoint is enough to continue from, and the file half the size;
+            # the older one goes only now that the new one is whole on disk, and HDF5
+            # reuses its space for the next
+            for name in sorted(self.snapshots)[:index]:
+                self.snapshots[name].pop("resume", None)
         return index
 
     def mark_last_good(self):
