@@ -8,6 +8,7 @@ registers the solver as ``"parametric"``.
 """
 
 from phasetumour.core.solvers import Solver, register
+from phasetumour.core.xdmf import Cells, Polygon
 
 from . import settings
 
@@ -21,4 +22,6 @@ register(Solver(
     quick="parametric.settings:quick_overrides",
     drawn=("u",),
     colour="tab:red",
+    meshes=(Polygon("front", data=("u_vertices", "kappa")),
+            Cells("bulk", data=("u", "fraction"))),
 ))

@@ -40,11 +40,12 @@ def execute(job, path, quiet=False, checkpoint=None):
     """Run ``job`` to its end time writing ``path``; returns the final state and why it
     ended. With ``checkpoint`` (:func:`resume`) the run continues in its file."""
     scenario, stepper = job.scenario, job.stepper
+    meshes = get(scenario.solver).meshes
     if checkpoint is None:
-        writer = RunWriter(path, scenario.text, scenario.solver)
+        writer = RunWriter(path, scenario.text, scenario.solver, meshes=meshes)
     else:
         writer = RunWriter.reopen(path, checkpoint.index + 1, checkpoint.step + 1,
-                                  scenario.text)
+                                  scenario.text, meshes=meshes)
     previous = None if checkpoint is None else checkpoint.previous_row
     trackers = [HistoryTracker(writer, stepper, previous),
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),

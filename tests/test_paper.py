@@ -51,8 +51,9 @@ def test_paper_quick_writes_gallery(tmp_path, capsys):
                  "ellipse-a0.1-b1", "--quiet"]) == 0
     assert "3 runs in" in capsys.readouterr().out
     assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [
-        "ellipse-a0.1-b1-parametric.h5", "radial-a1-g1-parametric.h5",
-        "radial-a1-g1-phase-field.h5"]
+        "ellipse-a0.1-b1-parametric.h5", "ellipse-a0.1-b1-parametric.xdmf",
+        "radial-a1-g1-parametric.h5", "radial-a1-g1-parametric.xdmf",
+        "radial-a1-g1-phase-field.h5", "radial-a1-g1-phase-field.xdmf"]
     with Image.open(out / "f_radial2.png") as im:
         assert im.size == (288, 540)  # one column of 3.2 x 6 inches at 90 dpi
     with Image.open(out / "image_a01b10_new.png") as im:
@@ -163,7 +164,8 @@ def test_draw_only_draws_existing_files_and_never_runs(tmp_path, capsys):
     assert main(argv + ["--draw-only"]) == 0
     assert "from 1 existing run files (2 planned runs not drawn)" in capsys.readouterr().out
     assert run_file.stat().st_mtime_ns == stamp
-    assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [run_file.name]
+    assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [
+        run_file.name, run_file.with_suffix(".xdmf").name]
     assert f"unfinished: stopped at t = {t_last:g} of 1" in (out / "index.html").read_text()
     holder = subprocess.Popen(
         [sys.executable, "-c", "import h5py, sys, time; f = h5py.File(sys.argv[1], 'a'); "
@@ -213,4 +215,4 @@ def test_an_interrupted_gallery_counts_no_run_it_never_started_as_reused(tmp_pat
     summary = capsys.readouterr().out.strip().splitlines()[-1]
     assert "1 runs in" in summary and "0 reused" in summary
     assert sorted(p.name for p in (out / "runs-quick").iterdir()) == [
-        "ellipse-a0.1-b1-parametric.h5"]
+        "ellipse-a0.1-b1-parametric.h5", "ellipse-a0.1-b1-parametric.xdmf"]

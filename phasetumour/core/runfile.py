@@ -4,7 +4,8 @@ Root attributes ``scenario`` (the TOML text as run), ``solver``, ``version``, an
 end ``ended`` (why the run stopped) and ``wall_seconds``, with ``last_good_snapshot`` and
 ``last_good_t`` when a solver stopped the run (that snapshot has ``last_good = True``); group
 ``history`` of 1-D float datasets extended every step; groups ``snapshots/000000``, ...
-each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
+each with attribute ``t``, 1-D datasets of cell (or vertex) values and the datasets of
+the solver's meshes; beside it ``NAME.xdmf`` (:mod:`.xdmf`) when the solver has meshes.
 """
 
 import time
@@ -16,6 +17,7 @@ import numpy as np
 
 from .. import __version__
 from .errors import UserError
+from .xdmf import XdmfWriter, mesh_arrays
 
 #: Version of the layout: 2 marks whole snapshots ``complete`` and may hold checkpoints.
 FORMAT = 2
@@ -48,9 +50,10 @@ def _refuse_if_in_use(path):
 
 
 class RunWriter:
-    """Write one run file, flushing the history at most every ``flush_seconds``."""
+    """Write one run file, flushing the history at most every ``flush_seconds``, and
+    the XDMF of its ``meshes`` (:mod:`.xdmf`; none without meshes)."""
 
-    def __init__(self, path, scenario_text, solver, flush_seconds=1.0):
+    def __init__(self, path, scenario_text, solver, flush_seconds=1.0, meshes=()):
         self.path = str(path)
         _refuse_if_in_use(self.path)
         self.file = h5py.File(self.path, "w")
@@ -66,9 +69,20 @@ class RunWriter:
         # leave a superblock pointing at object headers never written
         self.file.flush()
         self._last_flush = self._opened = time.monotonic()
+        self._start_xdmf(meshes)
+
+    def _start_xdmf(self, meshes):
+        """The XDMF of the whole snapshots in the file so far, written at once: a
+        previous run's XDMF may name snapshots that the file no longer has."""
+        self.meshes = tuple(meshes)
+        self.xdmf = XdmfWriter(self.path, self.meshes) if self.meshes else None
+        if self.xdmf is not None:
+            for group in complete_snapshots(self.file):
+                self.xdmf.add(group)
+            self.xdmf.write()
 
     @classmethod
-    def reopen(cls, path, snapshots, rows, scenario_text, flush_seconds=1.0):
+    def reopen(cls, path, snapshots, rows, scenario_text, flush_seconds=1.0, meshes=()):
         """Continue writing the run file ``path`` after its first ``snapshots`` snapshots
         and ``rows`` history rows (what :mod:`phasetumour.core.resume` resumes from):
         anything written after them, and the marks of how the run ended, are removed;
@@ -90,6 +104,7 @@ class RunWriter:
         self._last_flush = time.monotonic()
         self._opened = self._last_flush - float(self.file.attrs.pop("wall_seconds", 0.0))
         self.file.flush()
+        self._start_xdmf(meshes)
         return self
 
     def append_history(self, row):
@@ -115,12 +130,15 @@ class RunWriter:
     def write_snapshot(self, t, arrays, step=None, resume=None):
         """Store the arrays of one snapshot at time ``t`` after ``step`` steps, with
         ``resume`` = (arrays, attributes) of the solver's checkpoint in its group
-        ``resume`` (which then leaves the earlier snapshots); returns its index.
+        ``resume`` (which then leaves the earlier snapshots), and the datasets of the
+        meshes; returns its index.
 
         The attribute ``complete`` is set last, after everything else reached the file:
-        a run killed while writing leaves a snapshot without it, which readers skip.
+        a run killed while writing leaves a snapshot without it, which readers skip. The
+        XDMF lists the snapshot only then.
         """
         index = len(self.snapshots)
+        arrays = {**arrays, **mesh_arrays(self.meshes, arrays)}
         group = self.snapshots.create_group(f"{index:06d}")
         group.attrs["t"] = float(t)
         if step is not None:
@@ -140,6 +158,9 @@ class RunWriter:
             # reuses its space for the next
             for name in sorted(self.snapshots)[:index]:
                 self.snapshots[name].pop("resume", None)
+        if self.xdmf is not None:
+            self.xdmf.add(group)
+            self.xdmf.write()
         return index
 
     def mark_last_good(self):

@@ -90,6 +90,10 @@ class Solver:
         about a finished run.
     bench_plot : bool
         Whether its bench draws ``--plot``.
+    meshes : tuple
+        How its snapshots appear in the XDMF beside each run file:
+        :class:`phasetumour.core.xdmf.Cells` and :class:`~phasetumour.core.xdmf.Polygon`
+        entries naming snapshot fields (none: no XDMF).
     """
 
     name: str
@@ -106,6 +110,7 @@ class Solver:
     colour: str = "k"
     warnings: str | None = None
     bench_plot: bool = False
+    meshes: tuple = ()
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def _callable(self, attribute):

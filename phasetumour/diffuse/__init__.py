@@ -9,6 +9,7 @@ time step of them. Importing the package registers the solver as ``"phase-field"
 """
 
 from ..core.solvers import Solver, register
+from ..core.xdmf import Cells
 from . import settings
 
 register(Solver(
@@ -26,4 +27,5 @@ register(Solver(
     domain=lambda config: config.box,
     colour="k",
     bench_plot=True,
+    meshes=(Cells("cells", data=("phi", "u", "kappa", "h")),),
 ))
