@@ -1,4 +1,4 @@
-"""Command line: ``python -m phasetumour run | list | show | converge | bench | plot |
+"""Command line: ``python -m phasetumour run | list | show | xdmf | converge | bench | plot |
 compare | movie | paper``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
@@ -118,6 +118,25 @@ def cmd_show(args):
     return 0
 
 
+def cmd_xdmf(args):
+    import h5py
+
+    from ..core.runfile import unreadable, write_xdmf
+
+    if not Path(args.file).is_file():
+        raise UserError(f"{args.file}: no such file")
+    if not h5py.is_hdf5(args.file):
+        raise UserError(f"{args.file}: not an HDF5 file")
+    try:
+        path, count = write_xdmf(args.file)
+    except OSError as exc:
+        raise UserError(f"{args.file}: {unreadable(exc)}") from None
+    except (KeyError, ValueError) as exc:
+        raise UserError(str(exc).strip("'\"")) from None
+    print(f"wrote {path}: {count} snapshots")
+    return 0
+
+
 def _warn(scenario, history):
     for message in get(scenario.solver).run_warnings(scenario, history):
         print(f"phasetumour: warning: {message}", file=sys.stderr)
@@ -214,6 +233,11 @@ def build_parser():
     show = sub.add_parser("show", help="summary of a run file")
     show.add_argument("file", help="HDF5 file written by run")
     show.set_defaults(func=cmd_show)
+
+    xdmf = sub.add_parser("xdmf", help="write FILE.xdmf beside a run file (every run "
+                          "writes it), for ParaView and VisIt")
+    xdmf.add_argument("file", help="HDF5 file written by run")
+    xdmf.set_defaults(func=cmd_xdmf)
 
     conv = sub.add_parser("converge", help="error against epsilon, per coupling")
     conv.add_argument("file", help="scenario TOML file")

@@ -78,6 +78,7 @@ class RunWriter:
         self.xdmf = XdmfWriter(self.path, self.meshes) if self.meshes else None
         if self.xdmf is not None:
             for group in complete_snapshots(self.file):
+                _add_meshes(group, self.meshes)
                 self.xdmf.add(group)
             self.xdmf.write()
 
@@ -206,6 +207,60 @@ def complete_snapshots(f):
 def snapshot_arrays(group):
     """The datasets of a snapshot group (its ``resume`` group left out)."""
     return {k: v[()] for k, v in group.items() if isinstance(v, h5py.Dataset)}
+
+
+def _add_meshes(group, meshes):
+    """Store the datasets of ``meshes`` that the snapshot ``group`` lacks (a run file
+    written before there were XDMF files)."""
+    for mesh in meshes:
+        if not all(name in group for name in mesh.derived):
+            _store(group, mesh.arrays(group))
+
+
+def write_xdmf(path, meshes=None):
+    """Write the XDMF beside an existing run file, first adding the meshes' datasets
+    that its snapshots lack.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file.
+    meshes : tuple, optional
+        Default: those of the file's solver.
+
+    Returns
+    -------
+    pathlib.Path, int
+        The XDMF written and the number of snapshots it lists (the whole ones).
+
+    Raises
+    ------
+    OSError
+        When the file cannot be read, or lacks datasets and cannot be written.
+    KeyError
+        When its solver is unknown.
+    ValueError
+        When it is not a run file, or its solver has no meshes.
+    """
+    from .solvers import get
+
+    with h5py.File(path, "r") as f:
+        if "snapshots" not in f or "solver" not in f.attrs:
+            raise ValueError(f"{path}: not a phasetumour run file")
+        solver = str(f.attrs["solver"])
+        meshes = get(solver).meshes if meshes is None else tuple(meshes)
+        stored = all(name in group for group in complete_snapshots(f)
+                     for mesh in meshes for name in mesh.derived)
+    if not meshes:
+        raise ValueError(f"{path}: the {solver} solver shows nothing in an XDMF file")
+    writer = XdmfWriter(path, meshes)
+    with h5py.File(path, "r" if stored else "a") as f:
+        snapshots = complete_snapshots(f)
+        for group in snapshots:
+            _add_meshes(group, meshes)
+            writer.add(group)
+    writer.write()
+    return writer.path, len(snapshots)
 
 
 def read_history(path):

@@ -114,14 +114,18 @@ class Cells:
     y: str = "y"
     h: str = "h"
 
-    #: datasets the run file gains
+    #: The datasets a snapshot gains.
     derived = ("points", "quads")
 
     def arrays(self, arrays):
+        """The datasets ``derived`` from a snapshot's ``arrays`` (a mapping of names to
+        arrays: a dict, or an h5py group)."""
         points, quads = cell_corners(arrays[self.x], arrays[self.y], arrays[self.h])
         return {"points": points, "quads": quads}
 
     def grid(self, ref, group):
+        """The body of one uniform grid: topology, geometry and attributes naming the
+        datasets of ``group`` in the file ``ref``."""
         quads = group["quads"]
         return (f'<Topology TopologyType="Quadrilateral" NumberOfElements="{quads.shape[0]}">'
                 f"{_item(ref, quads)}</Topology>\n"
@@ -147,14 +151,17 @@ class Polygon:
     data: tuple
     vertices: str = "X"
 
+    #: The datasets a snapshot gains.
     derived = ("edges",)
 
     def arrays(self, arrays):
+        """The datasets ``derived`` from a snapshot's ``arrays``."""
         n = len(arrays[self.vertices])
         start = np.arange(n, dtype=np.int32)
         return {"edges": np.column_stack((start, np.roll(start, -1)))}
 
     def grid(self, ref, group):
+        """The body of one uniform grid (see :meth:`Cells.grid`)."""
         edges = group["edges"]
         return (f'<Topology TopologyType="Polyline" NodesPerElement="2" '
                 f'NumberOfElements="{edges.shape[0]}">{_item(ref, edges)}</Topology>\n'
@@ -210,6 +217,7 @@ class XdmfWriter:
                              f'<Time Value="{t!r}"/>\n{mesh.grid(self.ref, group)}</Grid>\n')
 
     def text(self):
+        """The whole XDMF document."""
         collections = "".join(
             f'<Grid Name="{mesh.name}" GridType="Collection" CollectionType="Temporal">\n'
             + "".join(grids) + "</Grid>\n"
