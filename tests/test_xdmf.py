@@ -116,6 +116,12 @@ def test_phase_field_quadrilaterals_tile_the_box_around_the_cells(phase_run):
     (steps,) = read_xdmf(xdmf_path(path)).values()
     assert [s["t"] for s in steps] == [t for t, _ in stored]
     assert len({len(a["x"]) for _, a in stored}) > 1  # the run regridded: meshes differ
+    with h5py.File(path, "r") as f:  # without a regrid, the mesh is stored once
+        groups = [g for _, g in sorted(f["snapshots"].items())]
+        for a, b in zip(groups, groups[1:]):
+            same = np.array_equal(a["x"], b["x"]) and np.array_equal(a["h"], b["h"])
+            assert (a["quads"].id == b["quads"].id) == same
+            assert (a["points"].id == b["points"].id) == same
     for (t, arrays), step in zip(stored, steps):
         assert step["type"] == "Quadrilateral"
         points, quads = step["points"], step["connectivity"]

@@ -17,7 +17,7 @@ import numpy as np
 
 from .. import __version__
 from .errors import UserError
-from .xdmf import XdmfWriter, mesh_arrays
+from .xdmf import XdmfWriter
 
 #: Version of the layout: 2 marks whole snapshots ``complete`` and may hold checkpoints.
 FORMAT = 2
@@ -75,6 +75,7 @@ class RunWriter:
         """The XDMF of the whole snapshots in the file so far, written at once: a
         previous run's XDMF may name snapshots that the file no longer has."""
         self.meshes = tuple(meshes)
+        self._last_mesh = {}
         self.xdmf = XdmfWriter(self.path, self.meshes) if self.meshes else None
         if self.xdmf is not None:
             for group in complete_snapshots(self.file):
@@ -139,12 +140,13 @@ class RunWriter:
         XDMF lists the snapshot only then.
         """
         index = len(self.snapshots)
-        arrays = {**arrays, **mesh_arrays(self.meshes, arrays)}
         group = self.snapshots.create_group(f"{index:06d}")
         group.attrs["t"] = float(t)
         if step is not None:
             group.attrs["step"] = int(step)
         _store(group, arrays)
+        for mesh in self.meshes:
+            self._store_mesh(group, mesh, arrays)
         if resume is not None:
             resume_arrays, resume_attrs = resume
             sub = _store(group.create_group("resume"), resume_arrays)
@@ -163,6 +165,18 @@ class RunWriter:
             self.xdmf.add(group)
             self.xdmf.write()
         return index
+
+    def _store_mesh(self, group, mesh, arrays):
+        inputs = [np.asarray(arrays[key]) for key in mesh.inputs]
+        last = self._last_mesh.get(mesh.name)
+        if last is not None and all(np.array_equal(a, b) for a, b in zip(inputs, last[0])):
+            # No regrid since the last snapshot: hard links to its mesh, which is most
+            # of the size a snapshot gains
+            for name in mesh.derived:
+                group[name] = last[1][name]
+            return
+        _store(group, mesh.arrays(arrays))
+        self._last_mesh[mesh.name] = ([a.copy() for a in inputs], group)
 
     def mark_last_good(self):
         """Mark the last snapshot as the last good state of a run a solver stopped

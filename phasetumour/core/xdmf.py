@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Cells", "Polygon", "XdmfWriter", "cell_corners", "mesh_arrays", "xdmf_path"]
+__all__ = ["Cells", "Polygon", "XdmfWriter", "cell_corners", "xdmf_path"]
 
 #: numpy kind -> XDMF NumberType
 _NUMBER = {"f": "Float", "i": "Int", "u": "UInt"}
@@ -75,9 +75,16 @@ def cell_corners(x, y, h):
         raise ValueError("cell corners are not on the lattice of the smallest cell")
     kx, ky = kx.astype(np.int64), ky.astype(np.int64)
     span = ky.max() + 1
-    keys, quads = np.unique(kx * span + ky, return_inverse=True)
+    keys, first, quads = np.unique((kx * span + ky).ravel(), return_index=True,
+                                   return_inverse=True)
+    # Numbered in the order the cells first reach them, so that neighbouring cells name
+    # nearby points: quads then compress to two thirds of the size they have in key order.
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    keys = keys[order]
     points = np.column_stack((x0 + unit * (keys // span), y0 + unit * (keys % span)))
-    return points, quads.reshape(-1, 4).astype(np.int32)
+    return points, rank[quads].reshape(-1, 4).astype(np.int32)
 
 
 def _item(ref, dataset):
@@ -117,6 +124,11 @@ class Cells:
     #: The datasets a snapshot gains.
     derived = ("points", "quads")
 
+    @property
+    def inputs(self):
+        """The datasets the derived ones are made of."""
+        return (self.x, self.y, self.h)
+
     def arrays(self, arrays):
         """The datasets ``derived`` from a snapshot's ``arrays`` (a mapping of names to
         arrays: a dict, or an h5py group)."""
@@ -154,6 +166,11 @@ class Polygon:
     #: The datasets a snapshot gains.
     derived = ("edges",)
 
+    @property
+    def inputs(self):
+        """The dataset the derived one is made of."""
+        return (self.vertices,)
+
     def arrays(self, arrays):
         """The datasets ``derived`` from a snapshot's ``arrays``."""
         n = len(arrays[self.vertices])
@@ -167,24 +184,6 @@ class Polygon:
                 f'NumberOfElements="{edges.shape[0]}">{_item(ref, edges)}</Topology>\n'
                 f'<Geometry GeometryType="XY">{_item(ref, group[self.vertices])}</Geometry>\n'
                 + _attributes(ref, group, self.data, "Node"))
-
-
-def mesh_arrays(meshes, arrays):
-    """The datasets the ``meshes`` add to a snapshot's ``arrays``.
-
-    Raises
-    ------
-    ValueError
-        When one of them would replace an array of the snapshot or of another mesh.
-    """
-    added = {}
-    for mesh in meshes:
-        new = mesh.arrays(arrays)
-        clash = sorted(set(new) & (set(arrays) | set(added)))
-        if clash:
-            raise ValueError(f"mesh {mesh.name!r}: snapshot already has {', '.join(clash)}")
-        added.update(new)
-    return added
 
 
 class XdmfWriter:
