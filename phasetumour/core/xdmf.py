@@ -4,7 +4,8 @@
 (``NAME.h5:/snapshots/000003/phi``), so the fields are not copied. What a viewer needs
 and the solvers do not keep is the meshes: corners and connectivity rather than cell
 centres and sizes. The run file stores them in every snapshot, because the quadtree
-changes at every regrid and the polygon at every respacing.
+changes at regrids and the polygon at every step (a snapshot on the quadtree of the
+one before links to its mesh: :class:`~phasetumour.core.runfile.RunWriter`).
 
 A solver declares how its snapshots are shown through :attr:`Solver.meshes
 <phasetumour.core.solvers.Solver>`, a tuple of
