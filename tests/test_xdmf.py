@@ -7,7 +7,8 @@ meshio's XDMF readers.
   and the cell data are the snapshot's arrays, through regrids;
 * parametric: the edges close the snapshot's polygon, whose shoelace area is the
   history's, and the bulk cells' fractions add up to that area;
-* a run killed while writing a snapshot leaves an XDMF listing the snapshots before it;
+* a run killed while writing a snapshot leaves an XDMF listing the snapshots before it,
+  and a resumed run the XDMF of the run made in one go;
 * ``xdmf FILE.h5`` writes the same file for a run file that has no meshes stored.
 """
 
@@ -261,6 +262,17 @@ def test_a_killed_run_leaves_an_xdmf_of_its_whole_snapshots(tmp_path):
     copy, _ = _one_collection(xdmf_path(path), next(iter(meshes)), tmp_path)
     with TimeSeriesReader(copy) as reader:
         assert reader.num_steps == k
+
+
+def test_a_resumed_run_has_the_xdmf_of_the_run_in_one_go(front_run, tmp_path, capsys):
+    argv = ["run", NAME, "--out", str(tmp_path), "--quiet",
+            *(a for o in FRONT for a in ("--set", o))]
+    assert main([*argv, "--t-end", str(T_END / 2)]) == 0
+    path = tmp_path / f"{NAME}.h5"
+    assert len(read_xdmf(xdmf_path(path))["front"]) == 3
+    assert main(["run", "--resume", str(path), "--t-end", str(T_END), "--quiet"]) == 0
+    capsys.readouterr()
+    assert xdmf_path(path).read_text() == xdmf_path(front_run[0]).read_text()
 
 
 def test_xdmf_command_writes_the_same_file_for_an_older_run(phase_run, tmp_path, capsys):
