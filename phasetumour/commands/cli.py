@@ -212,7 +212,8 @@ def build_parser():
                      description="Simulate the Eyles-King-Styles tissue-growth model.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5")
+    run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5 "
+                         "(and DIR/<name>.xdmf)")
     run.add_argument("file", nargs="?",
                      help="scenario TOML file, or the name of a shipped one (list)")
     run.add_argument("--resume", metavar="FILE.h5",
@@ -234,8 +235,8 @@ def build_parser():
     show.add_argument("file", help="HDF5 file written by run")
     show.set_defaults(func=cmd_show)
 
-    xdmf = sub.add_parser("xdmf", help="write FILE.xdmf beside a run file (every run "
-                          "writes it), for ParaView and VisIt")
+    xdmf = sub.add_parser("xdmf", help="write FILE.xdmf beside a run file, to open it in "
+                          "ParaView (every run writes it; for older run files)")
     xdmf.add_argument("file", help="HDF5 file written by run")
     xdmf.set_defaults(func=cmd_xdmf)
 

@@ -1,4 +1,4 @@
-"""The XDMF file beside a run file, through which ParaView and VisIt open ``NAME.h5``.
+"""The XDMF file beside a run file, through which ParaView (or VisIt) opens ``NAME.h5``.
 
 ``NAME.xdmf`` is XML naming datasets of the run file by relative path
 (``NAME.h5:/snapshots/000003/phi``), so the fields are not copied. What a viewer needs
