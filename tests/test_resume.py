@@ -216,7 +216,7 @@ def test_a_killed_run_resumes_to_the_run_in_one_go(tmp_path, capsys):
             with h5py.File(path, "r", locking=False) as f:
                 if len(complete_snapshots(f)) >= 4:
                     break
-        except (OSError, KeyError):
+        except (OSError, KeyError, RuntimeError):  # read while the child writes
             pass
     child.send_signal(signal.SIGKILL)
     child.wait()

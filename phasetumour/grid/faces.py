@@ -1,7 +1,8 @@
-"""Faces between quadtree leaves, and the CSR stencil the kernels run on.
+"""Faces between tree leaves, and the CSR stencil the kernels run on.
 
-A face joins leaf ``a`` (west or south) to leaf ``b`` (east or north). On a level jump
-the fine side has two faces of half length against one coarse cell; the two-point
+A face joins leaf ``a`` (west, south or below) to leaf ``b`` (east, north or above). On a
+level jump the fine side has two faces of half length (four of a quarter area in 3D)
+against one coarse cell; the two-point
 flux across such a hanging face uses the distance between the centres' projections on
 the face normal, ``3h/4`` for a fine cell of size ``h/2`` against one of size ``h``.
 Faces are found from the leaves' sorted Morton keys alone (:func:`build_faces`).
@@ -16,8 +17,8 @@ from .morton import morton_key
 
 @dataclass(frozen=True)
 class Faces:
-    """Face list: cells ``a``/``b``, ``length``, normal centre distance ``dist``,
-    ``axis`` (0: normal along +x, 1: along +y)."""
+    """Face list: cells ``a``/``b``, ``length`` (the face's measure: an area in 3D),
+    normal centre distance ``dist``, ``axis`` (0, 1, 2: normal along +x, +y, +z)."""
 
     a: np.ndarray
     b: np.ndarray
@@ -45,49 +46,51 @@ class Stencil:
     diag: np.ndarray
 
 
-def leaf_at(morton, fi, fj):
-    """The leaf containing the finest-lattice cell ``(fi, fj)``: the leaves tile the box
-    in Morton order, each covering the keys from its own on."""
-    return np.searchsorted(morton, morton_key(fi, fj), side="right") - 1
+def leaf_at(morton, *fine):
+    """The leaf containing the finest-lattice cell ``fine`` (``(fi, fj)`` or
+    ``(fi, fj, fk)``): the leaves tile the box in Morton order, each covering the keys
+    from its own on."""
+    return np.searchsorted(morton, morton_key(*fine), side="right") - 1
 
 
-def build_faces(level, i, j, morton, box, max_level):
+def build_faces(level, position, morton, box, max_level):
     """List every face between leaves, each once, from the leaves' sorted Morton keys.
 
-    Each leaf looks across each of its four sides at the finest-lattice cell next to its
-    first corner there and finds the leaf holding it (:func:`leaf_at`). A neighbour of
-    its own level gives a face, listed by the west or south cell; a coarser neighbour
-    (one level up, the tree being 2:1 balanced) gives a hanging face of half the coarse
-    length, listed by the fine cell; a finer neighbour lists the faces itself. Memory and
-    time go with the number of leaves, not with the finest lattice.
+    Each leaf looks across each of its ``2 d`` sides at the finest-lattice cell next to
+    its first corner there and finds the leaf holding it (:func:`leaf_at`). A neighbour
+    of its own level gives a face, listed by the lower cell along the axis; a coarser
+    neighbour (one level up, the tree being 2:1 balanced) gives a hanging face of the
+    fine cell's size, listed by the fine cell; a finer neighbour lists the faces itself.
+    A face's ``length`` is its measure: a length in 2D, an area (:math:`h^2`) in 3D.
+    Memory and time go with the number of leaves, not with the finest lattice.
     """
+    dim = len(position)
     h = 2.0 * box / np.left_shift(1, level)
     span = np.left_shift(1, max_level - level)
     n = 1 << max_level
-    fi, fj = i * span, j * span  # the leaf's lower-left finest cell
+    corner = tuple(p * span for p in position)  # the leaf's lowest finest cell
     leaf = np.arange(level.size)
+    measure = h ** (dim - 1)
     a_list, b_list, len_list, dist_list, axis_list = [], [], [], [], []
-    for axis in (0, 1):
+    for axis in range(dim):
         for sign in (1, -1):
-            if axis == 0:
-                ni, nj = (fi + span, fj) if sign == 1 else (fi - 1, fj)
-            else:
-                ni, nj = (fi, fj + span) if sign == 1 else (fi, fj - 1)
-            inside = (ni >= 0) & (ni < n) & (nj >= 0) & (nj < n)
+            step = span if sign == 1 else -1
+            across = tuple(c + step if a == axis else c for a, c in enumerate(corner))
+            inside = (across[axis] >= 0) & (across[axis] < n)
             c = leaf[inside]
-            other = leaf_at(morton, ni[inside], nj[inside])
+            other = leaf_at(morton, *(q[inside] for q in across))
             jump = level[c] - level[other]
             if np.any(jump > 1):
-                raise AssertionError("unbalanced quadtree: a face joins leaves two levels apart")
+                raise AssertionError("unbalanced tree: a face joins leaves two levels apart")
             same = (jump == 0) & (sign == 1)
             hanging = jump == 1
-            for keep, length, dist in ((same, h[c], h[c]), (hanging, h[c], 1.5 * h[c])):
-                west, east = (c[keep], other[keep]) if sign == 1 else (other[keep], c[keep])
-                a_list.append(west)
-                b_list.append(east)
-                len_list.append(length[keep])
+            for keep, dist in ((same, h[c]), (hanging, 1.5 * h[c])):
+                lower, upper = (c[keep], other[keep]) if sign == 1 else (other[keep], c[keep])
+                a_list.append(lower)
+                b_list.append(upper)
+                len_list.append(measure[c][keep])
                 dist_list.append(dist[keep])
-                axis_list.append(np.full(west.size, axis, dtype=np.int8))
+                axis_list.append(np.full(lower.size, axis, dtype=np.int8))
     return Faces(a=np.concatenate(a_list), b=np.concatenate(b_list),
                  length=np.concatenate(len_list), dist=np.concatenate(dist_list),
                  axis=np.concatenate(axis_list))
