@@ -89,13 +89,13 @@ class AllenCahn:
         self._previous = None
         self._diagonal_of, self._diagonal_dt = None, None
 
-    def relaxation(self, h, dt=None):
-        """The over-relaxation factor used on a grid whose finest cells have size ``h``
-        (for the step ``dt``, by default the solver's)."""
+    def relaxation(self, h, dt=None, dim=2):
+        """The over-relaxation factor used on a grid of ``dim`` dimensions whose finest
+        cells have size ``h`` (for the step ``dt``, by default the solver's)."""
         if self.omega is not None:
             return float(self.omega)
         dt = self.dt if dt is None else dt
-        stiffness = 4.0 * self.b * self.epsilon / h**2
+        stiffness = 2.0 * dim * self.b * self.epsilon / h**2
         # Jacobi's spectral radius on the swept band: about pi epsilon / h cells across
         # plus a neighbour each side, held at the obstacles beyond, so the slowest mode
         # across it has (1 + cos(pi / (width + 1))) / 2 of an unbounded grid's. Measured
@@ -151,7 +151,7 @@ class AllenCahn:
         diffusion = self.b * self.epsilon
         phi = self._guess(grid, phi_old, dt)
         st = grid.stencil
-        omega = self.relaxation(grid.h.min(), dt)
+        omega = self.relaxation(grid.h.min(), dt, grid.dim)
         swept = _with_neighbours(st, (np.abs(phi_old) < 1.0) | (phi != phi_old))
         residual = np.empty(grid.n_cells)
         sweeps = 0

@@ -69,8 +69,9 @@ class PhaseFieldStepper:
         self.model, self.shape, self.config = model, shape, config
         self.epsilon = config.epsilon
         self.control = StepControl.for_config(config, model)
+        self.dim = getattr(shape, "dim", 2)
         self.levels = Levels.from_sizes(config.box, config.h_fine, config.h_interior,
-                                        config.h_coarse)
+                                        config.h_coarse, self.dim)
         self.buffer = config.buffer
         # Regrid before the band is closer than this to a coarser cell.
         self.guard = 0.5 * self.buffer
@@ -103,10 +104,10 @@ class PhaseFieldStepper:
         start = time.perf_counter()
         half_width = np.pi * self.epsilon / 2 + self.buffer
         grid = grid_for_shape(self.levels, self.shape.signed_distance, half_width)
-        phi = initial_phi(self.shape.signed_distance(grid.x, grid.y), self.epsilon)
+        phi = initial_phi(self.shape.signed_distance(*grid.centre), self.epsilon)
         if self.model.beta > 0:
             kappa = self.allen_cahn.initial_curvature(
-                self.shape.closest_curvature(grid.x, grid.y), phi)
+                self.shape.closest_curvature(*grid.centre), phi)
         else:
             kappa = np.zeros(grid.n_cells)
         self.timings["regrid"] += time.perf_counter() - start
@@ -190,8 +191,15 @@ class PhaseFieldStepper:
         phi = 1 (``u_min``) and solver counters."""
         area, perimeter, u_min = diffuse_measures(state.phi, state.grid.area, self.epsilon,
                                                   state.u)
-        radius = float(np.sqrt(max(area, 0.0) / np.pi))
-        curvature = total_curvature(state.grid, state.phi)
+        if self.dim == 2:
+            radius = float(np.sqrt(max(area, 0.0) / np.pi))
+            curvature = total_curvature(state.grid, state.phi)
+        else:
+            # in 3D: area is the volume, perimeter the surface area, radius that of the
+            # sphere of equal volume; the mean-curvature integral is not topological
+            # and not yet computed (it enters the mass balance only with gamma)
+            radius = float(np.cbrt(3.0 * max(area, 0.0) / (4.0 * np.pi)))
+            curvature = 0.0 if self.model.gamma == 0 else float("nan")
         rhs = mass_balance_rhs(area, perimeter, self.model, curvature)
         # u_min against AllenCahn.bulk_bound: below it the paper's scheme leaves phi = 1
         # inside

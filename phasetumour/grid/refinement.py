@@ -11,32 +11,36 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .quadtree import build_quadtree, cell_size, from_leaves, level_for
+from .quadtree import cell_size, from_leaves, level_for
+from .tree import build_tree
 
 
 @dataclass(frozen=True)
 class Levels:
-    """Levels of the three target sizes on a box (``coarse <= interior <= fine``)."""
+    """Levels of the three target sizes on a box (``coarse <= interior <= fine``) in
+    ``dim`` dimensions."""
 
     box: float
     coarse: int
     interior: int
     fine: int
+    dim: int = 2
 
     @classmethod
-    def from_sizes(cls, box, h_fine, h_interior, h_coarse):
+    def from_sizes(cls, box, h_fine, h_interior, h_coarse, dim=2):
         fine = level_for(box, h_fine)
         coarse = min(level_for(box, h_coarse), fine)
         interior = min(max(level_for(box, h_interior), coarse), fine)
-        return cls(box=float(box), coarse=coarse, interior=interior, fine=fine)
+        return cls(box=float(box), coarse=coarse, interior=interior, fine=fine, dim=dim)
 
     @property
     def h_fine(self):
         return cell_size(self.box, self.fine)
 
 
-def _half_diagonal(h):
-    return h / np.sqrt(2.0)
+def _half_diagonal(h, dim):
+    # h sqrt(d) / 2, written so that 2D gives the h / sqrt(2) of before to the bit
+    return h / np.sqrt(4.0 / dim)
 
 
 def shape_rules(levels, signed_distance, half_width):
@@ -46,9 +50,9 @@ def shape_rules(levels, signed_distance, half_width):
     (interface half-width plus buffer) of the curve, and towards ``h_interior`` if it
     may hold a point inside. Both tests are exact because ``|grad d| = 1``.
     """
-    def rules(x, y, h, level):
-        d = signed_distance(x, y)
-        reach = _half_diagonal(h)
+    def rules(centre, h, level):
+        d = signed_distance(*centre)
+        reach = _half_diagonal(h, levels.dim)
         split = np.abs(d) < half_width + reach
         if level < levels.interior:
             split |= d > -reach
@@ -65,14 +69,15 @@ def phase_rules(levels, grid, phi, buffer):
     band = np.abs(phi) < 1.0
     inner = phi >= 1.0
     h_band = grid.h[band].max() if band.any() else 0.0
-    band_tree = cKDTree(np.column_stack([grid.x[band], grid.y[band]])) if band.any() else None
-    inner_tree = cKDTree(np.column_stack([grid.x[inner], grid.y[inner]])) if inner.any() else None
+    band_tree = cKDTree(np.column_stack([c[band] for c in grid.centre])) if band.any() else None
+    inner_tree = cKDTree(np.column_stack([c[inner] for c in grid.centre])) if inner.any() else None
 
-    def rules(x, y, h, level):
-        split = np.zeros(x.shape, bool)
-        pts = np.column_stack([x, y])
+    def rules(centre, h, level):
+        split = np.zeros(centre[0].shape, bool)
+        pts = np.column_stack(centre)
         if band_tree is not None:
-            reach = buffer + _half_diagonal(h) + _half_diagonal(h_band)
+            reach = (buffer + _half_diagonal(h, levels.dim)
+                     + _half_diagonal(h_band, levels.dim))
             dist, _ = band_tree.query(pts, distance_upper_bound=reach)
             split |= dist < reach
         if level < levels.interior and inner_tree is not None:
@@ -85,14 +90,14 @@ def phase_rules(levels, grid, phi, buffer):
 
 def grid_for_shape(levels, signed_distance, half_width):
     """Initial quadtree for a curve given by its signed distance."""
-    return build_quadtree(levels.box, levels.coarse, levels.fine,
-                          shape_rules(levels, signed_distance, half_width))
+    return build_tree(levels.box, levels.coarse, levels.fine,
+                      shape_rules(levels, signed_distance, half_width), levels.dim)
 
 
 def grid_for_phase(levels, grid, phi, buffer):
     """Quadtree adapted to the phase field ``phi`` living on ``grid``."""
-    return build_quadtree(levels.box, levels.coarse, levels.fine,
-                          phase_rules(levels, grid, phi, buffer))
+    return build_tree(levels.box, levels.coarse, levels.fine,
+                      phase_rules(levels, grid, phi, buffer), levels.dim)
 
 
 def grid_from_cells(levels, x, y, h):
@@ -126,7 +131,7 @@ def fine_margin(grid, levels):
     if (~fine).sum() == 0:
         margin[:] = np.inf
         return margin
-    tree = cKDTree(np.column_stack([grid.x[~fine], grid.y[~fine]]))
-    dist, idx = tree.query(np.column_stack([grid.x[fine], grid.y[fine]]))
+    tree = cKDTree(np.column_stack([c[~fine] for c in grid.centre]))
+    dist, idx = tree.query(np.column_stack([c[fine] for c in grid.centre]))
     margin[fine] = dist - grid.h[~fine][idx] / 2
     return margin

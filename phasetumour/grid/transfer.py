@@ -1,4 +1,4 @@
-"""Conservative transfer of cell averages between two quadtrees on the same box.
+"""Conservative transfer of cell averages between two trees on the same box.
 
 Each leaf covers a contiguous range of finest-level Morton keys, so both grids are
 partitions of one key interval. Cutting it at the union of their breakpoints gives the
@@ -15,7 +15,7 @@ class Transfer:
     def __init__(self, old, new):
         if old.max_level != new.max_level or old.box != new.box:
             raise ValueError("transfer needs two grids on the same box and finest level")
-        total = 4**old.max_level
+        total = 1 << (old.dim * old.max_level)  # finest cells in the box
         cuts = np.union1d(old.morton, new.morton)
         self.length = np.diff(np.append(cuts, total)).astype(float)
         self.src = np.searchsorted(old.morton, cuts, side="right") - 1

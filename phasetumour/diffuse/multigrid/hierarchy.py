@@ -121,28 +121,36 @@ class TreeHierarchy:
         return self.aggregate[self.cell_offset[level]:self.cell_offset[level + 1]]
 
 
-def _coarsen(level, i, j, max_coarse):
+def _pack(level, position):
+    # (level, position) in one int64, ordered as the tuples are: 4 bits of level and
+    # 16 of each coordinate (positions stay below 2**15)
+    key = level
+    for p in position:
+        key = (key << 16) | p
+    return key
+
+
+def _coarsen(level, position, max_coarse):
     """Aggregate index of every cell, or ``None`` when this level is the last.
 
-    Every complete family (four sibling cells of one level) merges into its parent, at
-    any depth; a cell whose siblings are not all cells of this level stays. Merging only
-    the deepest families kept the coarser leaves on every level until theirs was the
-    deepest: the levels then held 1.7-1.8 times the fine cells, against 1.4 now, and CG
-    needed 23-24 iterations from zero to 1e-8 on the merging and epsilon = 0.01 systems,
-    against 22 now.
+    Every complete family (the 2^d sibling cells of one level) merges into its parent,
+    at any depth; a cell whose siblings are not all cells of this level stays. Merging
+    only the deepest families kept the coarser leaves on every level until theirs was
+    the deepest: the levels then held 1.7-1.8 times the fine cells, against 1.4 now, and
+    CG needed 23-24 iterations from zero to 1e-8 on the merging and epsilon = 0.01
+    systems, against 22 now.
     """
     n = level.size
     if n <= max_coarse or level.max() == 0:
         return None
-    parent = ((level - 1) << 40) | ((i >> 1) << 20) | (j >> 1)
+    parent = _pack(level - 1, tuple(p >> 1 for p in position))
     _, family, members = np.unique(parent, return_inverse=True, return_counts=True)
-    merge = (members[family] == 4) & (level > 0)
+    merge = (members[family] == 1 << len(position)) & (level > 0)
     if not merge.any():
         return None
     key_level = np.where(merge, level - 1, level)
-    key_i = np.where(merge, i >> 1, i)
-    key_j = np.where(merge, j >> 1, j)
-    keys = (key_level << 40) | (key_i << 20) | key_j
+    key_position = tuple(np.where(merge, p >> 1, p) for p in position)
+    keys = _pack(key_level, key_position)
     # Siblings are contiguous in Morton order; numbering the aggregates by their first
     # cell keeps the coarse levels in Morton order too.
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
@@ -150,7 +158,7 @@ def _coarsen(level, i, j, max_coarse):
     rank[np.argsort(first, kind="stable")] = np.arange(first.size)
     aggregate = rank[inverse]
     order = np.sort(first)
-    return aggregate, key_level[order], key_i[order], key_j[order]
+    return aggregate, key_level[order], tuple(p[order] for p in key_position)
 
 
 def _renumbered(pattern, perm):
@@ -181,16 +189,16 @@ def build_hierarchy(grid, max_coarse=64):
     st = grid.stencil
     n = grid.n_cells
     pattern = sp.csr_matrix((np.ones(st.indices.size), st.indices, st.indptr), shape=(n, n))
-    level, i, j = grid.level, grid.i, grid.j
+    level, position = grid.level, grid.position
     perm, last = sweep_order(grid.colour)
     indptr, cols, entry_permutation, _ = _renumbered(pattern, perm)
     permutation = perm
     sizes, indptrs, indices, aggregates, maps, lasts = [n], [indptr], [cols], [], [], [last]
     while True:
-        coarse = _coarsen(level, i, j, max_coarse)
+        coarse = _coarsen(level, position, max_coarse)
         if coarse is None:
             break
-        aggregate, level, i, j = coarse
+        aggregate, level, position = coarse
         nc = level.size
         P = sp.csr_matrix((np.ones(aggregate.size), (np.arange(aggregate.size), aggregate)),
                           shape=(aggregate.size, nc))
