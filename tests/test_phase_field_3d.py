@@ -6,6 +6,7 @@ of docs/design.md §2.6 (kappa = -2/R on a sphere). Scenario files, shapes and p
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 from phasetumour.core.model import Model
 from phasetumour.core.timeloop import run
@@ -39,7 +40,7 @@ def _stepper(epsilon, h_fine, model, R0=1.0):
     scenario = shipped("radial-a1-b0.1", [
         f"phase_field.epsilon={epsilon}", f"phase_field.h_fine={h_fine}",
         f"phase_field.h_interior={2 * h_fine}", "phase_field.h_coarse=0.5",
-        "phase_field.box=2.0", "phase_field.dt=auto"])
+        "phase_field.box=2.0", "phase_field.dt=auto", "phase_field.coupling=consistent"])
     return PhaseFieldStepper(model, Sphere(R0), scenario.settings["phase_field"])
 
 
@@ -103,16 +104,18 @@ def test_a_sphere_under_pure_curvature_flow(epsilon):
     assert start - radius_squared(phi) == pytest.approx(4 * b * steps * dt, rel=0.015)
 
 
-def test_a_growing_sphere_follows_the_radial_solution():
-    """The coupled step, alpha = 1, beta = 0.1, Q = R0 = 1: R(t) = 3Q + (R0 - 3Q) e^{-t/3},
-    R' = Q - R/3 in 3D, within 2 % at t = 0.25 at these coarse settings (epsilon = 0.1,
-    1.6 cells per epsilon; a 2D run at the same resolution is 1 % off at t = 0.5)."""
-    model = Model(Q=1.0, alpha=1.0, beta=0.1, gamma=0.0)
-    stepper = _stepper(0.1, 0.0625, model)
+@pytest.mark.parametrize("beta, gamma", [(0.1, 0.0), (0.0, 0.1)])
+def test_a_growing_sphere_follows_the_radial_solution(beta, gamma):
+    """The coupled step (consistent coupling), alpha = 1, Q = R0 = 1, epsilon = 0.15 on
+    cells of 0.0625: R' = Q - R/3 - 2 gamma/R in 3D (R(t) = 3Q + (R0 - 3Q) e^{-t/3} for
+    gamma = 0), within 1 % at t = 0.5 (measured +0.06 % and +0.35 %)."""
+    model = Model(Q=1.0, alpha=1.0, beta=beta, gamma=gamma)
+    stepper = _stepper(0.15, 0.0625, model)
     memory = MemoryTracker(stepper)
-    state, reason = run(stepper, 0.25, [memory])
-    assert reason == "done"
-    exact = 3.0 + (1.0 - 3.0) * np.exp(-state.t / 3)
-    radius = memory.column("radius")
-    assert radius[-1] - radius[0] > 0.75 * (exact - 1.0)  # it grew, at about the rate
-    assert radius[-1] == pytest.approx(exact, rel=0.02)
+    state, reason = run(stepper, 0.5, [memory])
+    assert reason == "done" and stepper.regrids > 0
+    exact = solve_ivp(lambda t, R: model.Q - R / 3 - 2 * gamma / R, (0.0, state.t), [1.0],
+                      rtol=1e-10).y[0, -1]
+    if gamma == 0:
+        assert exact == pytest.approx(3.0 - 2.0 * np.exp(-state.t / 3), rel=1e-8)
+    assert memory.column("radius")[-1] == pytest.approx(exact, rel=0.01)
