@@ -45,6 +45,12 @@ class Stepper(Protocol):
     def snapshot(self, state) -> dict:
         """The arrays of one snapshot of the run file."""
 
+    # Optional, for ``run --resume`` (phasetumour.core.resume): ``checkpoint(state)``
+    # returns (arrays, attributes) of what the next step depends on besides the
+    # snapshot, and ``restore(t, step, snapshot_arrays, arrays, attributes)`` the state
+    # they describe, the stepper made as it was then. A stepper without them runs and
+    # writes files, but its runs cannot be resumed.
+
 
 def _resolve(name: str):
     module, _, attribute = name.partition(":")

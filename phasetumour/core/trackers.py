@@ -59,9 +59,10 @@ class HistoryTracker(_History):
 
 class SnapshotTracker:
     """Write snapshots at ``t = 0, every, 2 every, ...`` and of the final state, each
-    with the stepper's checkpoint (``stepper.checkpoint(state)``, if it has one), so a
-    run can be resumed from any of them. ``resumed``: the run continues from a
-    snapshot already in the file, which is not written again."""
+    with the stepper's checkpoint (``stepper.checkpoint(state)``, if it has one; the
+    file keeps the last one), so a run can be resumed from the last snapshot.
+    ``resumed``: the run continues from a snapshot already in the file, which is not
+    written again."""
 
     def __init__(self, writer, stepper, every, resumed=False):
         self.writer, self.stepper, self.every = writer, stepper, every
