@@ -51,6 +51,13 @@ FORBIDDEN = {
                            "phasetumour.commands", "phasetumour.simulation"),
     "phasetumour/graphics": ("parametric", "phasetumour.diffuse", "phasetumour.commands",
                              "phasetumour.simulation"),
+    # the shape analysis reads run files: no solver, no picture, no command
+    "phasetumour/analysis": ("parametric", "phasetumour.diffuse", "phasetumour.graphics",
+                             "phasetumour.commands", "phasetumour.simulation",
+                             "phasetumour.sweep"),
+    # sweeps run simulations and analyse them, below the commands
+    "phasetumour/sweep": ("parametric", "phasetumour.diffuse", "phasetumour.graphics",
+                          "phasetumour.commands"),
 }
 
 

@@ -1,5 +1,5 @@
 """Command line: ``python -m phasetumour run | list | show | converge | bench | plot |
-compare | movie | paper``.
+compare | movie | paper | sweep``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
 exits with status 2; a run that a solver had to stop exits with status 1 after writing
@@ -284,7 +284,27 @@ def build_parser():
                            "already holds, finished or not")
     paper.add_argument("--quiet", action="store_true", help="no progress bars")
     paper.set_defaults(func=cmd_paper)
+
+    sweep = sub.add_parser("sweep", help="the runs of a parameter sweep file, on a local "
+                           "pool or a Dask cluster, and a table of their shapes")
+    sweep.add_argument("file", help="sweep TOML file, or the name of a shipped one")
+    sweep.add_argument("--out", help="output directory (default: out/<sweep file stem>)")
+    sweep.add_argument("--workers", type=int,
+                       help="local worker processes (default: one per core)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler (tcp://host:8786) instead of the "
+                            "local pool; its workers must see --out")
+    sweep.add_argument("--rerun", action="store_true",
+                       help="run again even where DIR/runs holds a finished identical run")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=cmd_sweep)
     return parser
+
+
+def cmd_sweep(args):
+    from .sweep import main as sweep_main
+
+    return sweep_main(args)
 
 
 def cmd_paper(args):

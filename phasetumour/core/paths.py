@@ -13,6 +13,19 @@ from pathlib import Path
 SHIPPED_RUNS = Path(str(files("phasetumour") / "runs"))
 
 
+#: The shipped sweep files (``python -m phasetumour sweep NAME``).
+SHIPPED_SWEEPS = SHIPPED_RUNS / "sweeps"
+
+
+def sweep_path(file):
+    """``file`` if it exists, else the shipped sweep of that name, else ``file``."""
+    path = Path(file)
+    if path.exists() or path.parent != Path("."):
+        return path
+    shipped = SHIPPED_SWEEPS / (path.name if path.suffix == ".toml" else f"{path.name}.toml")
+    return shipped if shipped.is_file() else path
+
+
 def scenario_path(file):
     """``file`` if it exists, else the shipped scenario of that name (``merging`` or
     ``merging.toml``), else ``file`` unchanged (its loader then names it as missing)."""

@@ -1,0 +1,90 @@
+"""One run of a sweep as a picklable task, the function a worker process (local or
+Dask) calls: reuse or run the scenario, then describe the run file.
+
+The worker needs nothing from the client but the :class:`Task` (the scenario's text
+and the absolute path of its run file), so the same function serves a
+``ProcessPoolExecutor`` and a ``dask.distributed`` cluster whose workers see that path
+(a shared directory).
+"""
+
+from dataclasses import dataclass
+
+__all__ = ["Task", "run_task", "reused_row", "failed_row"]
+
+
+@dataclass(frozen=True)
+class Task:
+    """What a worker needs to make one run: its name, its scenario's TOML text (as
+    validated by the client), the absolute path of its run file, and whether a finished
+    identical file there may be reused."""
+
+    name: str
+    text: str
+    path: str
+    reuse: bool = True
+
+
+def failed_row(task, reason):
+    """The row of a run that made no usable file: its name and why."""
+    return {"name": task.name, "ended": reason, "reused": False}
+
+
+def reused_row(task):
+    """The row of ``task`` if its file holds a finished run of the same settings (which
+    is then not run again), else None; cheap enough for the client to ask of every run."""
+    from ..core.reuse import finished
+    from ..scenario import loads_scenario
+
+    if not task.reuse:
+        return None
+    scenario = loads_scenario(task.text)
+    previous = finished(task.path, scenario)
+    return None if previous is None else describe(task, scenario, previous[2], True)
+
+
+def run_task(task):
+    """Reuse or run ``task`` and describe its file; returns one row (a dict): ``name``,
+    ``ended`` (``done``, ``error: ...`` when the solver stopped it, ``refused: ...``,
+    ``crashed: ...``, ``interrupted``), ``reused``, ``wall_seconds`` (the run file's),
+    ``steps`` and the descriptors of :func:`phasetumour.analysis.summary.describe_run`.
+
+    Nothing raises: a run that fails is a row that says why, so it cannot stop the others.
+    """
+    from ..core.errors import SimulationError, UserError
+    from ..core.reuse import finished
+    from ..scenario import loads_scenario
+    from ..simulation import execute, prepare
+
+    scenario = loads_scenario(task.text)
+    previous = finished(task.path, scenario) if task.reuse else None
+    if previous is not None:
+        ended, reused = previous[2], True
+    else:
+        reused = False
+        try:
+            job = prepare(scenario)
+        except (ValueError, SimulationError) as exc:
+            return failed_row(task, f"refused: {exc}")
+        try:
+            _, ended = execute(job, task.path, quiet=True)
+        except (UserError, OSError) as exc:  # the file is another process's, or unwritable
+            return failed_row(task, f"refused: {exc}")
+        except KeyboardInterrupt:
+            return failed_row(task, "interrupted")
+        except Exception as exc:  # a bug in one run must not cost the other runs
+            return failed_row(task, f"crashed: {type(exc).__name__}: {exc}")
+    return describe(task, scenario, ended, reused)
+
+
+def describe(task, scenario, ended, reused):
+    """The row of a run whose file is written: how it ended and its descriptors."""
+    from ..analysis.summary import describe_run
+    from ..core.reuse import file_state
+
+    steps, seconds, _, _, _ = file_state(task.path, scenario)
+    row = {"name": task.name, "ended": ended, "reused": reused, "wall_seconds": seconds,
+           "steps": steps}
+    try:
+        return row | describe_run(task.path)
+    except Exception as exc:  # a file the analysis cannot read still has its row
+        return row | {"label": f"analysis failed: {type(exc).__name__}: {exc}"}

@@ -1,0 +1,224 @@
+"""``python -m phasetumour sweep``: a tiny 2 x 2 sweep through the local pool and through
+a Dask LocalCluster gives the same table; a second invocation reuses every run; a
+failed run is a row that says why; a bad sweep file is one line and exit status 2,
+before anything is written. The labels and descriptors are tested on shapes made for
+the purpose, without any solver."""
+
+import sys
+import time
+
+import numpy as np
+import pytest
+import shapely
+
+from phasetumour.analysis.labels import label
+from phasetumour.analysis.morphology import describe
+from phasetumour.commands.cli import main
+from phasetumour.sweep.table import read_table
+
+PREFIX = "phasetumour: error:"
+
+# the TINY settings of tests/test_cli.py: about 5000 cells, 10 steps, well under a second
+TINY_SET = """
+[set]
+"output.t_end" = 0.02
+"output.snapshot_every" = 0.01
+phase_field = {h_fine = 0.05, epsilon = 0.15, h_interior = 0.1, h_coarse = 0.4, dt = 0.002}
+"""
+
+SWEEP = """base = "radial-a1-b0.1"
+description = "the 2 x 2 test sweep"
+
+[axes]
+model.alpha = [0.5, 1.0]
+"model.beta" = {start = 0.05, stop = 0.1, num = 2, log = true}
+""" + TINY_SET
+
+NAMES = ["radial-a1-b0.1_alpha-0.5_beta-0.05", "radial-a1-b0.1_alpha-0.5_beta-0.1",
+         "radial-a1-b0.1_alpha-1_beta-0.05", "radial-a1-b0.1_alpha-1_beta-0.1"]
+# columns that say how a table was made, not what the runs computed
+HOW = ("reused", "wall_seconds")
+
+
+def _sweep(path, out, *extra):
+    return main(["sweep", str(path), "--out", str(out), "--quiet", *extra])
+
+
+def _numbers(rows):
+    return [{k: v for k, v in row.items() if k not in HOW} for row in rows]
+
+
+@pytest.fixture(scope="module")
+def local(tmp_path_factory):
+    """The test sweep through the local pool of two workers: (sweep file, out, rows)."""
+    folder = tmp_path_factory.mktemp("sweep")
+    path = folder / "tiny.toml"
+    path.write_text(SWEEP, encoding="utf-8")
+    out = folder / "local"
+    assert _sweep(path, out, "--workers", "2") == 0
+    return path, out, read_table(out / "results.csv")
+
+
+def test_the_table_has_a_row_per_run_named_after_its_values(local):
+    _, out, rows = local
+    assert [row["name"] for row in rows] == NAMES
+    assert [(row["model.alpha"], row["model.beta"]) for row in rows] == [
+        (0.5, 0.05), (0.5, 0.1), (1.0, 0.05), (1.0, 0.1)]
+    for row in rows:
+        assert row["ended"] == "done" and row["reused"] is False
+        assert row["solver"] == "phase-field" and row["model.Q"] == 1.5
+        assert row["t_final"] == pytest.approx(0.02) and row["snapshots"] == 3
+        assert row["label"] == "round" and row["lobes"] == 0
+        assert row["components"] == 1 and row["holes"] == 0
+        assert row["isoperimetric"] == pytest.approx(1, abs=1e-3)
+        assert row["aspect"] == pytest.approx(1, abs=1e-3)
+        assert (out / row["file"]).is_file()
+        # the zero contour of phi against the exact circle, R = 2Q + (R0 - 2Q) exp(-t/2)
+        exact = 3.0 - 1.5 * np.exp(-0.01)
+        assert row["radius"] == pytest.approx(exact, rel=3e-3)
+        assert row["radius_initial"] == pytest.approx(1.5, rel=1e-3)
+
+
+def test_a_dask_cluster_gives_the_same_table(local, tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    path, _, rows = local
+    # in-process workers: no processes to start, and the run function is the same
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert _sweep(path, tmp_path / "dask", "--scheduler", cluster.scheduler_address) == 0
+    assert _numbers(read_table(tmp_path / "dask" / "results.csv")) == _numbers(rows)
+
+
+def test_a_second_invocation_reuses_every_run(local, capsys):
+    path, out, rows = local
+    stamps = [(out / row["file"]).stat().st_mtime_ns for row in rows]
+    start = time.perf_counter()
+    assert _sweep(path, out) == 0
+    seconds = time.perf_counter() - start
+    again = read_table(out / "results.csv")
+    assert all(row["reused"] for row in again)
+    assert _numbers(again) == _numbers(rows)
+    assert [(out / row["file"]).stat().st_mtime_ns for row in again] == stamps
+    assert "4 reused, 0 failed" in capsys.readouterr().out
+    assert seconds < 20  # no pool is started: well under a second when not loaded
+
+
+def test_a_failed_run_is_recorded_and_the_others_go_on(tmp_path, capsys):
+    # the polygon cannot hold the merging tissue's two circles: refused when it starts
+    path = tmp_path / "mixed.toml"
+    path.write_text('base = "merging"\n[axes]\nsolver = ["parametric", "phase-field"]\n'
+                    + TINY_SET + 'parametric = {dt = 0.005, vertices = 48, h_bulk = 0.1}\n',
+                    encoding="utf-8")
+    assert _sweep(path, tmp_path / "out", "--workers", "1") == 1
+    err = capsys.readouterr().err
+    rows = {row["solver"]: row for row in read_table(tmp_path / "out" / "results.csv")}
+    assert rows["parametric"]["ended"].startswith("refused: the polygon solver cannot")
+    assert rows["parametric"]["label"] is None and rows["parametric"]["file"] is None
+    assert "merging_solver-parametric: refused" in err
+    assert rows["phase-field"]["ended"] == "done"
+    assert rows["phase-field"]["components"] == 2  # the circles have not met by t = 0.02
+
+
+BAD = [
+    ("base = 'radial-a1-b0.1'\nbogus = 1\n[axes]\nmodel.alpha = [1.0]\n", "bogus"),
+    ("[axes]\nmodel.alpha = [1.0]\n", "base"),
+    ("base = 'no-such-scenario'\n[axes]\nmodel.alpha = [1.0]\n", "no-such-scenario"),
+    ("base = 'radial-a1-b0.1'\n", "axes"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpah = [1.0]\n", "model.alpah"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = [1.0, -1.0]\n", "model.alpha = -1.0"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = []\n", "model.alpha"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = 1.0\n", "model.alpha"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = {start = 1, stop = 2, num = 0}\n", "num"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = {start = 0, stop = 1, num = 3, "
+     "log = true}\n", "log"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = [1.0, 1.0]\n", "repeated"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = [1.0]\n[set]\nmodel.alpha = 2.0\n",
+     "model.alpha"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = [1.0]\n[set]\nmodel.beta = -2\n",
+     "model.beta"),
+    # each value is accepted alone (epsilon 0.075, beta 0.1 in the base), but together
+    # dt = 0.002 breaks the Allen-Cahn bound dt < epsilon^2 / b = 0.00125
+    ("base = 'radial-a1-b0.1'\n[axes]\nphase_field.epsilon = [0.15, 0.05]\n"
+     "model.beta = [0.1, 2.0]\n[set]\nphase_field.dt = 0.002\n",
+     "run radial-a1-b0.1_epsilon-0.05_beta-2"),
+    ("base = 'radial-a1-b0.1'\n[axes\n", "invalid TOML"),
+]
+
+
+@pytest.mark.parametrize("text, needle", BAD)
+def test_a_bad_sweep_file_is_one_line_and_status_2(tmp_path, capsys, text, needle):
+    path = tmp_path / "bad.toml"
+    path.write_text(text, encoding="utf-8")
+    assert _sweep(path, tmp_path / "out") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(PREFIX) and "Traceback" not in err
+    assert needle in err and "bad.toml" in err
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--workers", "0"], "--workers"),
+    (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler"),
+])
+def test_bad_options_are_one_line_and_status_2(local, tmp_path, capsys, extra, needle):
+    assert _sweep(local[0], tmp_path / "out", *extra) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(PREFIX) and needle in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_without_dask_the_scheduler_option_says_so(local, tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # import fails
+    assert _sweep(local[0], tmp_path / "out", "--scheduler", "tcp://127.0.0.1:8786") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "dask.distributed is not installed" in err
+    assert not (tmp_path / "out").exists()
+
+
+# ------------------------------------------------------------------ made-up shapes
+
+THETA = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+
+
+def polar(r, centre=(0.0, 0.0)):
+    return shapely.Polygon(np.c_[centre[0] + r * np.cos(THETA), centre[1] + r * np.sin(THETA)])
+
+
+def disc(x, y, r):
+    return shapely.Point(x, y).buffer(r, 64)
+
+
+def test_descriptors_of_made_up_shapes():
+    circle = describe([polar(np.ones_like(THETA))])
+    assert circle.isoperimetric == pytest.approx(1, abs=1e-4)
+    assert circle.aspect == pytest.approx(1) and circle.lobes == 0 and circle.mode == 0
+    ellipse = describe([shapely.affinity.scale(polar(np.ones_like(THETA)), 2.0, 1.0)])
+    assert ellipse.aspect == pytest.approx(2, rel=1e-3)
+    assert ellipse.lobes == 2 and ellipse.mode == 2
+    flower = describe([polar(1 + 0.2 * np.cos(4 * THETA))])
+    assert flower.lobes == 4 and flower.mode == 4
+    assert flower.aspect == pytest.approx(1, abs=1e-3)
+    annulus = describe([disc(0, 0, 2).difference(disc(0, 0, 1))])
+    assert (annulus.components, annulus.holes) == (1, 1)
+    assert annulus.area == pytest.approx(3 * np.pi, rel=1e-2)
+    apart = describe([disc(-1.5, 0, 1), disc(1.5, 0, 1), disc(0, 3, 0.01)])
+    assert apart.components == 2  # the speck is left out
+    assert describe([]).components == 0
+
+
+def test_labels_of_made_up_histories():
+    circle, grown = describe([disc(0, 0, 1)]), describe([disc(0, 0, 1.2)])
+    assert label([circle, grown]) == "round"
+    ellipse = describe([shapely.affinity.scale(disc(0, 0, 1), 2.0, 1.0)])
+    assert label([circle, ellipse]) == "elongating"
+    flower = describe([polar(1 + 0.2 * np.cos(4 * THETA))])
+    assert label([circle, flower]) == "tip-splitting"
+    apart = describe([disc(-1.05, 0, 1), disc(1.05, 0, 1)])
+    joined = describe([shapely.union(disc(-0.9, 0, 1.1), disc(0.9, 0, 1.1))])
+    assert joined.components == 1 and joined.lobes == 2
+    assert label([apart, joined]) == "merged"
+    assert label([circle, describe([disc(0, 0, 0.8)]), describe([disc(0, 0, 0.5)])]) \
+        == "shrinking"
+    assert label([circle, describe([])]) == "shrinking"  # vanished
+    ring = describe([disc(0, 0, 2).difference(disc(0.5, 0, 0.5))])
+    assert label([circle, ring]) == "merged"  # arms that met enclosed a hole
