@@ -222,3 +222,60 @@ def test_labels_of_made_up_histories():
     assert label([circle, describe([])]) == "shrinking"  # vanished
     ring = describe([disc(0, 0, 2).difference(disc(0.5, 0, 0.5))])
     assert label([circle, ring]) == "merged"  # arms that met enclosed a hole
+
+
+# ------------------------------------------------------------------------- the atlas
+
+
+def test_the_atlas_of_the_test_sweep(local, tmp_path, capsys):
+    _, out, _ = local
+    picture = tmp_path / "atlas.png"
+    assert main(["atlas", str(out / "results.csv"), "--out", str(picture)]) == 0
+    assert picture.stat().st_size > 10_000
+    # unperturbed circles have no mode to grow: nothing to hold against the theory
+    assert (tmp_path / "atlas-findings.txt").read_text() == ""
+    assert "0 findings" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("extra, needle", [
+    (["--x", "model.delta"], "model.delta"),
+    (["--x", "label"], "not a number"),
+    (["--x", "model.beta", "--y", "model.beta"], "both"),
+    (["--out", "/no/such/dir/atlas.png"], "/no/such/dir"),
+])
+def test_bad_atlas_options_are_one_line_and_status_2(local, capsys, extra, needle):
+    assert main(["atlas", str(local[1] / "results.csv"), *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(PREFIX) and needle in err
+
+
+def test_findings_are_the_runs_that_disagree_with_linear_theory():
+    from phasetumour.analysis.stability import findings, growth_rate
+
+    # Q = 0.5: the steady circle (s = 1) is stable iff 3 alpha beta > 2 Q^3 = 0.25
+    base = {"model.Q": 0.5, "model.gamma": 0.0, "aspect_initial": 2.0, "lobes_initial": 2,
+            "radius_initial": 0.7}
+    stable = base | {"model.alpha": 1.0, "model.beta": 1.0}
+    unstable = base | {"model.alpha": 0.1, "model.beta": 0.1}
+    assert growth_rate(stable) < 0 < growth_rate(unstable)
+    rows = [stable | {"name": "a", "label": "elongating"},
+            stable | {"name": "b", "label": "round"},
+            unstable | {"name": "c", "label": "round"},
+            unstable | {"name": "d", "label": "tip-splitting"},
+            stable | {"name": "e", "label": "merged"},
+            unstable | {"name": "f", "label": "round", "aspect_initial": 1.0,
+                        "lobes_initial": 0}]
+    assert [(row["name"], why) for row, _, why in findings(rows)] == [
+        ("a", "elongating where the circle is linearly stable"),
+        ("c", "round where mode 2 grows")]
+
+
+def test_the_shipped_sweep_plans_without_running(tmp_path):
+    from phasetumour.core.paths import SHIPPED_SWEEPS
+    from phasetumour.sweep.plan import load_sweep
+
+    sweep = load_sweep(SHIPPED_SWEEPS / "ellipse-ab.toml", tmp_path)
+    assert len(sweep.runs) == 50 and len(sweep.axes["model.alpha"]) == 5
+    assert sweep.axes["model.beta"][0] == 0.1 and sweep.axes["model.beta"][-1] == 1.0
+    assert {run.scenario.solver for run in sweep.runs} == {"phase-field", "parametric"}
+    assert not (tmp_path / "runs").exists()

@@ -1,5 +1,5 @@
 """Command line: ``python -m phasetumour run | list | show | converge | bench | plot |
-compare | movie | paper | sweep``.
+compare | movie | paper | sweep | atlas``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
 exits with status 2; a run that a solver had to stop exits with status 1 after writing
@@ -298,7 +298,24 @@ def build_parser():
                        help="run again even where DIR/runs holds a finished identical run")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep.set_defaults(func=cmd_sweep)
+
+    atlas = sub.add_parser("atlas", help="the final fronts of a sweep on the grid of two "
+                           "keys, by label, against the linear stability of the circle")
+    atlas.add_argument("results", help="the results.csv of a sweep")
+    atlas.add_argument("--x", help="column across (default model.alpha, or the first "
+                       "key that varies)")
+    atlas.add_argument("--y", help="column up (default model.beta, or the second)")
+    atlas.add_argument("--radius", choices=("steady", "initial"), default="steady",
+                       help="where the mode-2 growth rate is taken (default steady)")
+    atlas.add_argument("--out", help="PNG file (default: atlas.png beside the table)")
+    atlas.set_defaults(func=cmd_atlas)
     return parser
+
+
+def cmd_atlas(args):
+    from .atlas import main as atlas_main
+
+    return atlas_main(args)
 
 
 def cmd_sweep(args):

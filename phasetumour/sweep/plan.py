@@ -4,6 +4,8 @@ r"""A sweep file, checked and expanded into the runs of its Cartesian product.
 
     base = "../ellipse-a1-b0.1.toml"   # relative to this file, or a shipped scenario's name
     name = "ab-plane"                  # optional: the sweep's name (default: the file's stem)
+    prefix = "ellipse"                 # optional: begins every run's name (default: the
+                                       #   base scenario's name)
     description = "one line"           # optional
 
     [axes]                             # dotted scenario keys, each a list or a range
@@ -18,7 +20,7 @@ Keys may be quoted (``"model.alpha"``) or written as TOML dotted keys (``model.a
 or a table ``[axes.model]``). A range ``{start, stop, num}`` is ``num`` values from
 ``start`` to ``stop`` inclusive, linear, or geometric with ``log = true``.
 
-Each run is named after its values: the base scenario's name, then per axis ``_KEY-VALUE``
+Each run is named after its values: the prefix, then per axis ``_KEY-VALUE``
 with KEY the last part of the dotted key (the whole key where two axes share a last
 part) and lists joined by ``x``, e.g. ``ellipse-a1-b0.1_alpha-0.1_beta-1``; the name is
 also the run's scenario name, so it keeps to the scenario names' alphabet
@@ -43,7 +45,7 @@ from ..scenario import ScenarioError, dumps, load_scenario
 
 __all__ = ["Sweep", "SweepRun", "load_sweep", "toml_value"]
 
-_TOP = {"base", "name", "description", "axes", "set"}
+_TOP = {"base", "name", "prefix", "description", "axes", "set"}
 _RANGE = {"start", "stop", "num", "log"}
 _UNSAFE = re.compile(r"[^A-Za-z0-9.-]+")
 
@@ -183,8 +185,9 @@ def load_sweep(path, out):
                         f"{', '.join(sorted(_TOP))})")
     base = _base_path(path, doc.get("base"))
     name = doc.get("name", path.stem)
-    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z0-9._-]+", name):
-        raise UserError(f"{path}: name: must match [A-Za-z0-9._-]+, got {name!r}")
+    for key, value in (("name", name), ("prefix", doc.get("prefix", "x"))):
+        if not isinstance(value, str) or not re.fullmatch(r"[A-Za-z0-9._-]+", value):
+            raise UserError(f"{path}: {key}: must match [A-Za-z0-9._-]+, got {value!r}")
     if not isinstance(doc.get("axes"), dict) or not doc["axes"]:
         raise UserError(f"{path}: axes: a sweep needs a table [axes] of at least one key")
     if not isinstance(doc.get("set", {}), dict):
@@ -203,7 +206,7 @@ def load_sweep(path, out):
     except ScenarioError as exc:
         raise UserError(f"{path}: set: {exc}") from None
     combinations = list(itertools.product(*axes.values()))
-    names = _names(base_scenario.name, axes, combinations)
+    names = _names(doc.get("prefix", base_scenario.name), axes, combinations)
     folder = Path(out) / "runs"
     runs = []
     for run_name, combo in zip(names, combinations):
