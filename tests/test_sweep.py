@@ -79,16 +79,6 @@ def test_the_table_has_a_row_per_run_named_after_its_values(local):
         assert row["radius_initial"] == pytest.approx(1.5, rel=1e-3)
 
 
-def test_a_dask_cluster_gives_the_same_table(local, tmp_path):
-    distributed = pytest.importorskip("dask.distributed")
-    path, _, rows = local
-    # in-process workers: no processes to start, and the run function is the same
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster:
-        assert _sweep(path, tmp_path / "dask", "--scheduler", cluster.scheduler_address) == 0
-    assert _numbers(read_table(tmp_path / "dask" / "results.csv")) == _numbers(rows)
-
-
 def test_a_second_invocation_reuses_every_run(local, capsys):
     path, out, rows = local
     stamps = [(out / row["file"]).stat().st_mtime_ns for row in rows]
@@ -271,11 +261,25 @@ def test_findings_are_the_runs_that_disagree_with_linear_theory():
 
 
 def test_the_shipped_sweep_plans_without_running(tmp_path):
-    from phasetumour.core.paths import SHIPPED_SWEEPS
+    from phasetumour.core.paths import SHIPPED_SWEEPS, sweep_path
     from phasetumour.sweep.plan import load_sweep
 
-    sweep = load_sweep(SHIPPED_SWEEPS / "ellipse-ab.toml", tmp_path)
+    # by name from any directory, as `sweep ellipse-ab` finds it
+    assert sweep_path("ellipse-ab") == SHIPPED_SWEEPS / "ellipse-ab.toml"
+    sweep = load_sweep(sweep_path("ellipse-ab"), tmp_path)
     assert len(sweep.runs) == 50 and len(sweep.axes["model.alpha"]) == 5
     assert sweep.axes["model.beta"][0] == 0.1 and sweep.axes["model.beta"][-1] == 1.0
     assert {run.scenario.solver for run in sweep.runs} == {"phase-field", "parametric"}
     assert not (tmp_path / "runs").exists()
+
+
+# last in the file: the cluster leaves threads behind, and with threads the local pool
+# forks from a fork server rather than from this process (slower to start)
+def test_a_dask_cluster_gives_the_same_table(local, tmp_path):
+    distributed = pytest.importorskip("dask.distributed")
+    path, _, rows = local
+    # in-process workers: no processes to start, and the run function is the same
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        assert _sweep(path, tmp_path / "dask", "--scheduler", cluster.scheduler_address) == 0
+    assert _numbers(read_table(tmp_path / "dask" / "results.csv")) == _numbers(rows)

@@ -46,15 +46,27 @@ def _collect(tasks, futures, completed, progress):
     return rows
 
 
+def _context():
+    """How the pool starts its workers. A fork starts one in a fraction of a second, but
+    only a process of one thread may fork safely (a lock another thread holds stays
+    held in the child); otherwise a fork server, started clean once with the solvers
+    imported, forks the workers (spawn would import numba and the solvers in each)."""
+    methods = multiprocessing.get_all_start_methods()
+    if "fork" in methods and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
+    if "forkserver" in methods:
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["phasetumour.simulation", "phasetumour.sweep.task"])
+        return context
+    return multiprocessing.get_context("spawn")
+
+
 def run_local(tasks, workers=None, progress=True):
     """Run ``tasks`` on a ``ProcessPoolExecutor`` of ``workers`` processes (default:
     one per core)."""
     workers = workers or default_workers()
-    # spawn, not fork: the client may hold threads (tqdm's monitor, HDF5) that a forked
-    # child would inherit half-way through
-    context = multiprocessing.get_context("forkserver")
     with ProcessPoolExecutor(max_workers=min(workers, max(len(tasks), 1)),
-                             mp_context=context) as pool:
+                             mp_context=_context()) as pool:
         futures = [pool.submit(run_task, task) for task in tasks]
         try:
             return _collect(tasks, futures, futures_completed, progress)
