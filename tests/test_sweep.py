@@ -149,6 +149,7 @@ def test_a_bad_sweep_file_is_one_line_and_status_2(tmp_path, capsys, text, needl
 @pytest.mark.parametrize("extra, needle", [
     (["--workers", "0"], "--workers"),
     (["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler"),
+    (["--return-files"], "--return-files"),
 ])
 def test_bad_options_are_one_line_and_status_2(local, tmp_path, capsys, extra, needle):
     assert _sweep(local[0], tmp_path / "out", *extra) == 2
@@ -281,5 +282,11 @@ def test_a_dask_cluster_gives_the_same_table(local, tmp_path):
     # in-process workers: no processes to start, and the run function is the same
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster:
-        assert _sweep(path, tmp_path / "dask", "--scheduler", cluster.scheduler_address) == 0
-    assert _numbers(read_table(tmp_path / "dask" / "results.csv")) == _numbers(rows)
+        address = cluster.scheduler_address
+        assert _sweep(path, tmp_path / "dask", "--scheduler", address) == 0
+        # workers that do not share the directory: each file comes back to the client
+        assert _sweep(path, tmp_path / "sent", "--scheduler", address, "--return-files") == 0
+    for out in ("dask", "sent"):
+        assert _numbers(read_table(tmp_path / out / "results.csv")) == _numbers(rows)
+        assert sorted(p.name for p in (tmp_path / out / "runs").iterdir()) == [
+            f"{name}.h5" for name in NAMES]

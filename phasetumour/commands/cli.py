@@ -294,6 +294,9 @@ def build_parser():
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="a running Dask scheduler (tcp://host:8786) instead of the "
                             "local pool; its workers must see --out")
+    sweep.add_argument("--return-files", action="store_true",
+                       help="with --scheduler: workers that do not see --out send each run "
+                            "file back to the client")
     sweep.add_argument("--rerun", action="store_true",
                        help="run again even where DIR/runs holds a finished identical run")
     sweep.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -3,7 +3,9 @@
 The sweep file (:mod:`phasetumour.sweep.plan`) is checked and expanded first, so a bad
 file writes nothing. The runs go to ``DIR/runs/NAME.h5`` (``DIR`` is ``--out``, by default
 ``out/<sweep name>``) on a local pool of ``--workers`` processes (default: one per core)
-or, with ``--scheduler ADDRESS``, on a running Dask cluster whose workers see ``DIR``.
+or, with ``--scheduler ADDRESS``, on a running Dask cluster whose workers see ``DIR``
+(or, with ``--return-files``, write in a temporary directory of their own and send each
+file back to the client).
 A file there that holds a finished run of the same settings (reached t_end, or stopped
 by its solver) is reused, as ``paper`` does, so an interrupted sweep resumes
 (``--rerun`` runs everything again). Then ``DIR/results.csv`` (and ``results.parquet``
@@ -26,7 +28,7 @@ from ..core.paths import sweep_path
 from ..sweep.plan import load_sweep
 from ..sweep.pool import connect, run_dask, run_local
 from ..sweep.table import columns, rows_of, write_table
-from ..sweep.task import Task, reused_row
+from ..sweep.task import Task, reused_row, store_shipped
 
 __all__ = ["main", "FAILED"]
 
@@ -38,6 +40,9 @@ def main(args):
     """The ``sweep`` command; returns the exit status."""
     if args.workers is not None and args.workers < 1:
         raise UserError(f"sweep: --workers must be >= 1, got {args.workers}")
+    if args.return_files and not args.scheduler:
+        raise UserError("sweep: --return-files is for a Dask cluster (--scheduler): the "
+                        "local pool writes DIR itself")
     if args.workers is not None and args.scheduler:
         raise UserError("sweep: --workers is for the local pool: a Dask cluster given by "
                         "--scheduler has its own workers")
@@ -58,8 +63,8 @@ def main(args):
 def _sweep(args, sweep, out, client):
     output_directory(out)
     output_directory(out / "runs")
-    tasks = [Task(run.name, run.scenario.text, str(run.path.resolve()), reuse=not args.rerun)
-             for run in sweep.runs]
+    tasks = [Task(run.name, run.scenario.text, str(run.path.resolve()), reuse=not args.rerun,
+                  ship=args.return_files) for run in sweep.runs]
     start = time.perf_counter()
     # the client asks for reuse, so that a finished sweep starts no pool nor cluster
     results = [reused_row(task) for task in tasks]
@@ -74,6 +79,7 @@ def _sweep(args, sweep, out, client):
         elif todo:
             ran = run_local([tasks[k] for k in todo], args.workers, progress=not args.quiet)
         for k, row in zip(todo, ran if todo else ()):
+            store_shipped(tasks[k], row)
             results[k] = row
     except KeyboardInterrupt:
         print("phasetumour: interrupted; the finished runs are kept: run the sweep again "

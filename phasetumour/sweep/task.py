@@ -4,12 +4,18 @@ Dask) calls: reuse or run the scenario, then describe the run file.
 The worker needs nothing from the client but the :class:`Task` (the scenario's text
 and the absolute path of its run file), so the same function serves a
 ``ProcessPoolExecutor`` and a ``dask.distributed`` cluster whose workers see that path
-(a shared directory).
+(a shared directory). For workers that do not, a task with ``ship`` runs in a
+temporary directory of the worker and returns the file's bytes in its row
+(``file_bytes``), which the client writes (:func:`store_shipped`).
 """
 
+import os
+import shutil
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
-__all__ = ["Task", "run_task", "reused_row", "failed_row"]
+__all__ = ["Task", "run_task", "reused_row", "failed_row", "store_shipped"]
 
 
 @dataclass(frozen=True)
@@ -22,6 +28,7 @@ class Task:
     text: str
     path: str
     reuse: bool = True
+    ship: bool = False
 
 
 def failed_row(task, reason):
@@ -50,13 +57,28 @@ def run_task(task):
 
     Nothing raises: a run that fails is a row that says why, so it cannot stop the others.
     """
+    if task.ship:
+        folder = tempfile.mkdtemp(prefix="phasetumour-")
+        try:
+            path = Path(folder) / Path(task.path).name
+            row = _run(task, str(path))
+            if path.is_file():
+                row["file_bytes"] = path.read_bytes()
+            return row
+        finally:
+            shutil.rmtree(folder, ignore_errors=True)
+    return _run(task, task.path)
+
+
+def _run(task, path):
     from ..core.errors import SimulationError, UserError
     from ..core.reuse import finished
     from ..scenario import loads_scenario
     from ..simulation import execute, prepare
 
     scenario = loads_scenario(task.text)
-    previous = finished(task.path, scenario) if task.reuse else None
+    # a shipping worker cannot see the client's files: the client asked already
+    previous = finished(path, scenario) if task.reuse and not task.ship else None
     if previous is not None:
         ended, reused = previous[2], True
     else:
@@ -66,25 +88,39 @@ def run_task(task):
         except (ValueError, SimulationError) as exc:
             return failed_row(task, f"refused: {exc}")
         try:
-            _, ended = execute(job, task.path, quiet=True)
+            _, ended = execute(job, path, quiet=True)
         except (UserError, OSError) as exc:  # the file is another process's, or unwritable
             return failed_row(task, f"refused: {exc}")
         except KeyboardInterrupt:
             return failed_row(task, "interrupted")
         except Exception as exc:  # a bug in one run must not cost the other runs
             return failed_row(task, f"crashed: {type(exc).__name__}: {exc}")
-    return describe(task, scenario, ended, reused)
+    return describe(task, scenario, ended, reused, path)
 
 
-def describe(task, scenario, ended, reused):
-    """The row of a run whose file is written: how it ended and its descriptors."""
+def store_shipped(task, row):
+    """Write the run file a shipping worker returned in ``row`` to ``task.path`` (whole
+    or not at all: a temporary name, then a rename); ``row`` loses its bytes."""
+    data = row.pop("file_bytes", None)
+    if data is None:
+        return
+    partial = f"{task.path}.part"
+    with open(partial, "wb") as f:
+        f.write(data)
+    os.replace(partial, task.path)
+
+
+def describe(task, scenario, ended, reused, path=None):
+    """The row of a run whose file is written (at ``path``, by default the task's): how
+    it ended and its descriptors."""
     from ..analysis.summary import describe_run
     from ..core.reuse import file_state
 
-    steps, seconds, _, _, _ = file_state(task.path, scenario)
+    path = task.path if path is None else path
+    steps, seconds, _, _, _ = file_state(path, scenario)
     row = {"name": task.name, "ended": ended, "reused": reused, "wall_seconds": seconds,
            "steps": steps}
     try:
-        return row | describe_run(task.path)
+        return row | describe_run(path)
     except Exception as exc:  # a file the analysis cannot read still has its row
         return row | {"label": f"analysis failed: {type(exc).__name__}: {exc}"}
