@@ -194,6 +194,7 @@ def test_descriptors_of_made_up_shapes():
     assert annulus.area == pytest.approx(3 * np.pi, rel=1e-2)
     apart = describe([disc(-1.5, 0, 1), disc(1.5, 0, 1), disc(0, 3, 0.01)])
     assert apart.components == 2  # the speck is left out
+    assert apart.aspect == pytest.approx(1, abs=1e-3)  # each disc is round
     assert describe([]).components == 0
 
 

@@ -6,7 +6,9 @@ holes). :func:`describe` gives
 - ``area`` and ``perimeter`` (every boundary, holes included) and the isoperimetric
   ratio :math:`4\pi A/P^2` (1 for a disc, smaller for any other shape);
 - ``aspect``: :math:`\sqrt{\lambda_{\max}/\lambda_{\min}}` of the second central moments
-  of the region (a/b for an ellipse with semi-axes a >= b, 1 for a disc or a square);
+  of the largest component, holes taken out (a/b for an ellipse with semi-axes a >= b, 1
+  for a disc or a square): the shape of the main body, not the spread of separate
+  components (two discs apart are two round components, not one elongated shape);
 - ``lobes``: the number of prominent local maxima of the distance r(s) from the centroid
   of the largest component to its outer boundary, taken as a function of arc length s
   (so that a front that is not star-shaped still has one value per point):
@@ -131,9 +133,9 @@ def describe(polygons):
     perimeter = float(sum(p.length for p in polygons))
     holes = sum(1 for p in polygons for ring in p.interiors
                 if shapely.Polygon(ring).area >= SPECK * total)
-    lobes, mode, amplitude = _lobes_and_mode(
-        radius_of_arc_length(max(polygons, key=lambda p: p.area)))
+    largest = max(polygons, key=lambda p: p.area)
+    lobes, mode, amplitude = _lobes_and_mode(radius_of_arc_length(largest))
     return Shape(area=area, perimeter=perimeter,
                  isoperimetric=float(4 * np.pi * area / perimeter**2),
-                 aspect=_aspect(polygons), lobes=lobes, mode=mode,
+                 aspect=_aspect([largest]), lobes=lobes, mode=mode,
                  mode_amplitude=amplitude, components=len(polygons), holes=int(holes))
