@@ -93,6 +93,14 @@ def test_a_second_invocation_reuses_every_run(local, capsys):
     assert seconds < 20  # no pool is started: well under a second when not loaded
 
 
+def test_parquet_holds_the_same_table_when_pyarrow_is_there(local):
+    parquet = pytest.importorskip("pyarrow.parquet")
+    _, out, rows = local
+    table = parquet.read_table(out / "results.parquet").to_pylist()
+    assert [{k: v for k, v in row.items() if v is not None} for row in table] == [
+        {k: v for k, v in row.items() if v is not None} for row in rows]
+
+
 def test_a_failed_run_is_recorded_and_the_others_go_on(tmp_path, capsys):
     # the polygon cannot hold the merging tissue's two circles: refused when it starts
     path = tmp_path / "mixed.toml"

@@ -69,7 +69,7 @@ def write_table(rows, names, directory):
     except ImportError:
         return written
     try:
-        table = pyarrow.table({k: [_parquet(row.get(k)) for row in rows] for k in names})
+        table = pyarrow.table({k: _column([row.get(k) for row in rows]) for k in names})
         pyarrow.parquet.write_table(table, directory / "results.parquet")
     except pyarrow.ArrowException as exc:  # the CSV is the table; Parquet is a convenience
         print(f"phasetumour: warning: results.parquet not written ({exc})")
@@ -85,11 +85,16 @@ def _text(value):
     return str(value)
 
 
-def _parquet(value):
-    # one type per column: the text of anything that is not a number
-    if value is None or isinstance(value, (int, float)) and not isinstance(value, bool):
-        return None if value is None else float(value)
-    return str(value)
+def _column(values):
+    """One Parquet column: booleans, integers or floats when every value present is one
+    (``None`` where absent), else the text of each."""
+    present = [v for v in values if v is not None]
+    for kind in (bool, int):
+        if present and all(type(v) is kind for v in present):
+            return values
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in present):
+        return [None if v is None else float(v) for v in values]
+    return [None if v is None else _text(v) for v in values]
 
 
 def _parse(text):
