@@ -117,6 +117,25 @@ def test_a_failed_run_is_recorded_and_the_others_go_on(tmp_path, capsys):
     assert rows["phase-field"]["components"] == 2  # the circles have not met by t = 0.02
 
 
+def test_run_names_show_lists_strings_and_enough_digits(tmp_path):
+    from phasetumour.sweep.plan import load_sweep
+
+    path = tmp_path / "names.toml"
+    path.write_text('base = "ellipse-a1-b0.1"\nprefix = "e"\n[axes]\n'
+                    'initial.semi_axes = [[0.5, 1.0], [1.0, 1.0]]\n'
+                    'solver = ["phase-field", "parametric"]\n'
+                    'model.alpha = [0.1, 0.1000001]\n', encoding="utf-8")
+    sweep = load_sweep(path, tmp_path / "out")
+    names = [run.name for run in sweep.runs]
+    # six digits would give 0.1 twice: every value then gets the digits it needs
+    assert names[:2] == ["e_semi_axes-0.5x1.0_solver-phase-field_alpha-0.1",
+                         "e_semi_axes-0.5x1.0_solver-phase-field_alpha-0.1000001"]
+    assert names[-1].startswith("e_semi_axes-1.0x1.0_solver-parametric_alpha-0.1000001")
+    assert [run.scenario.name for run in sweep.runs] == names
+    assert sweep.runs[0].scenario.initial["semi_axes"] == [0.5, 1.0]
+    assert sweep.runs[0].path == tmp_path / "out" / "runs" / f"{names[0]}.h5"
+
+
 BAD = [
     ("base = 'radial-a1-b0.1'\nbogus = 1\n[axes]\nmodel.alpha = [1.0]\n", "bogus"),
     ("[axes]\nmodel.alpha = [1.0]\n", "base"),

@@ -47,7 +47,9 @@ __all__ = ["Sweep", "SweepRun", "load_sweep", "toml_value"]
 
 _TOP = {"base", "name", "prefix", "description", "axes", "set"}
 _RANGE = {"start", "stop", "num", "log"}
+# a key keeps its underscores (semi_axes); a value may not hold one, which separates axes
 _UNSAFE = re.compile(r"[^A-Za-z0-9.-]+")
+_UNSAFE_KEY = re.compile(r"[^A-Za-z0-9._-]+")
 
 
 @dataclass
@@ -133,17 +135,19 @@ def _format(value, digits):
     if isinstance(value, bool):
         return str(value).lower()
     if isinstance(value, float):
-        return f"{value:.{digits}g}".replace("+", "")
+        # repr: the shortest text that gives the value back
+        text = repr(value) if digits is None else f"{value:.{digits}g}"
+        return text.replace("+", "")
     return str(value)
 
 
 def _names(base_name, axes, combinations):
     """The run names of ``combinations``, each value shown to as few digits as keep
-    them apart (6 significant digits, then the full value)."""
+    them apart (6 significant digits, else the shortest text that gives it back)."""
     last = [key.rpartition(".")[2] for key in axes]
     labels = [part if last.count(part) == 1 else key for key, part in zip(axes, last)]
-    for digits in (6, 17):
-        names = [base_name + "".join(f"_{_UNSAFE.sub('-', label)}-"
+    for digits in (6, None):
+        names = [base_name + "".join(f"_{_UNSAFE_KEY.sub('-', label)}-"
                                      f"{_UNSAFE.sub('-', _format(v, digits))}"
                                      for label, v in zip(labels, combo))
                  for combo in combinations]
