@@ -159,6 +159,9 @@ BAD = [
      "model.beta = [0.1, 2.0]\n[set]\nphase_field.dt = 0.002\n",
      "run radial-a1-b0.1_epsilon-0.05_beta-2"),
     ("base = 'radial-a1-b0.1'\n[axes\n", "invalid TOML"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = [{a = 1}]\n", "not a scenario value"),
+    ("base = 'radial-a1-b0.1'\n[axes]\nmodel.alpha = [1.0]\n[set]\n"
+     "output.t_end = 1979-05-27\n", "set.output.t_end"),
 ]
 
 

@@ -124,9 +124,23 @@ def _axis_values(origin, spec):
     else:
         raise UserError(f"{origin}: expected a list of values or a range "
                         f"{{start, stop, num[, log]}}, got {spec!r}")
+    for value in values:
+        _check_value(origin, value)
     if len({toml_value(v) for v in values}) != len(values):
         raise UserError(f"{origin}: a value is repeated")
     return values
+
+
+def _check_value(origin, value):
+    """A scenario value is a string, a boolean, a number or a list of them."""
+    try:
+        # a table would be written as one, and a date or a table in a list not at all
+        ok = not isinstance(value, dict) and bool(toml_value(value))
+    except TypeError:
+        ok = False
+    if not ok:
+        raise UserError(f"{origin}: {value!r} is not a scenario value (a string, number, "
+                        "boolean or list of them)")
 
 
 def _format(value, digits):
@@ -199,6 +213,8 @@ def load_sweep(path, out):
     axes = {key: _axis_values(f"{path}: axes.{key}", spec) for key, spec in
             _flatten(doc["axes"], "", lambda t: "start" in t or set(t) <= _RANGE).items()}
     fixed = _flatten(doc.get("set", {}), "", lambda t: False)
+    for key, value in fixed.items():
+        _check_value(f"{path}: set.{key}", value)
     if "name" in axes or "name" in fixed:
         raise UserError(f"{path}: name: the runs are named by the sweep, not by [axes] or [set]")
     both = sorted(set(axes) & set(fixed))
