@@ -136,6 +136,34 @@ def test_run_names_show_lists_strings_and_enough_digits(tmp_path):
     assert sweep.runs[0].path == tmp_path / "out" / "runs" / f"{names[0]}.h5"
 
 
+SHRINKING = """base = "radial-a1-b0.1"
+prefix = "shrink"
+[axes]
+model.gamma = [0.5, 1.0]
+[set]
+solver = "parametric"
+model = {Q = 0.1, beta = 0.0}   # beta + gamma > 0 holds in every run, not in the base
+initial.radius = 0.5
+output = {t_end = 0.5, snapshot_every = 0.05}
+parametric = {dt = 0.005, vertices = 32, h_bulk = 0.05}
+"""
+
+
+def test_a_run_its_solver_stops_is_a_result_and_is_reused(tmp_path, capsys):
+    # R' = Q - R/2 - gamma/R < 0: the polygon shrinks until the bulk grid cannot hold it
+    path = tmp_path / "shrink.toml"
+    path.write_text(SHRINKING, encoding="utf-8")
+    for reused in (False, True):
+        assert _sweep(path, tmp_path / "out") == 0
+        rows = read_table(tmp_path / "out" / "results.csv")
+        assert [row["name"] for row in rows] == ["shrink_gamma-0.5", "shrink_gamma-1"]
+        for row in rows:
+            assert row["ended"].startswith("error: the tissue has shrunk")
+            assert row["label"] == "shrinking" and row["reused"] is reused
+            assert row["t_final"] < 0.5 and row["area"] < 0.05 * row["area_initial"]
+    assert "2 reused, 0 failed; shrinking 2" in capsys.readouterr().out
+
+
 BAD = [
     ("base = 'radial-a1-b0.1'\nbogus = 1\n[axes]\nmodel.alpha = [1.0]\n", "bogus"),
     ("[axes]\nmodel.alpha = [1.0]\n", "base"),

@@ -27,8 +27,9 @@ also the run's scenario name, so it keeps to the scenario names' alphabet
 ``[A-Za-z0-9._-]``.
 
 Everything is checked before anything runs: a malformed file or axis raises
-:class:`~phasetumour.core.errors.UserError` naming the key; a value the scenario refuses
-names the key and value when it is refused on its own, and the run otherwise.
+:class:`~phasetumour.core.errors.UserError` naming the key; a scenario the runs' values
+make invalid names ``[set]`` when every run and the base with ``[set]`` alone are
+refused, else an axis value that every run having it is refused with, else the run.
 """
 
 import itertools
@@ -221,31 +222,52 @@ def load_sweep(path, out):
     if both:
         raise UserError(f"{path}: {both[0]}: given in both [axes] and [set]")
     fixed_overrides = [f"{k}={toml_value(v)}" for k, v in fixed.items()]
-    try:
-        base_scenario = load_scenario(base, overrides=fixed_overrides)
-    except ScenarioError as exc:
-        raise UserError(f"{path}: set: {exc}") from None
     combinations = list(itertools.product(*axes.values()))
-    names = _names(doc.get("prefix", base_scenario.name), axes, combinations)
+    names = _names(doc.get("prefix", _base_name(path, base)), axes, combinations)
     folder = Path(out) / "runs"
-    runs = []
-    for run_name, combo in zip(names, combinations):
+    runs, failures = [], {}
+    for k, (run_name, combo) in enumerate(zip(names, combinations)):
         values = dict(zip(axes, combo))
-        overrides = fixed_overrides + [f"{k}={toml_value(v)}" for k, v in values.items()]
+        overrides = fixed_overrides + [f"{key}={toml_value(v)}" for key, v in values.items()]
         try:
             scenario = load_scenario(base, overrides=overrides + [f"name={run_name}"])
         except ScenarioError as exc:
-            _blame_value(path, base, fixed_overrides, values)
-            raise UserError(f"{path}: run {run_name}: {exc}") from None
+            failures[k] = str(exc)
+            continue
         runs.append(SweepRun(run_name, values, scenario, folder / f"{run_name}.h5"))
+    if failures:
+        _blame(path, base, fixed_overrides, axes, combinations, names, failures)
     return Sweep(path, name, str(doc.get("description", "")), base, axes, fixed, runs)
 
 
-def _blame_value(path, base, fixed_overrides, values):
-    """Raise a :class:`UserError` naming the first of ``values`` that the base scenario
-    refuses on its own; return if each is accepted alone (the combination is at fault)."""
-    for key, value in values.items():
+def _base_name(path, base):
+    """The ``name`` of the base scenario file (its stem if it has none), read before the
+    sweep's overrides make it a valid scenario."""
+    try:
+        doc = tomllib.loads(Path(base).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise UserError(f"{path}: base: {base}: cannot read scenario file: {exc}") from None
+    name = doc.get("name", Path(base).stem)
+    return name if isinstance(name, str) else Path(base).stem
+
+
+def _blame(path, base, fixed_overrides, axes, combinations, names, failures):
+    """Raise the :class:`UserError` of refused runs (``failures``: index -> message).
+
+    The fault is [set] when every run is refused and so is the base scenario with [set]
+    alone; else the first axis value every run that has it is refused with; else the
+    combination, named by its run.
+    """
+    if len(failures) == len(combinations):
         try:
-            load_scenario(base, overrides=fixed_overrides + [f"{key}={toml_value(value)}"])
+            load_scenario(base, overrides=fixed_overrides)
         except ScenarioError as exc:
-            raise UserError(f"{path}: axes.{key} = {toml_value(value)}: {exc}") from None
+            raise UserError(f"{path}: set: {exc}") from None
+    for a, (key, values) in enumerate(axes.items()):
+        for value in values:
+            having = [k for k, combo in enumerate(combinations) if combo[a] == value]
+            if all(k in failures for k in having):
+                raise UserError(f"{path}: axes.{key} = {toml_value(value)}: "
+                                f"{failures[having[0]]}")
+    first = min(failures)
+    raise UserError(f"{path}: run {names[first]}: {failures[first]}")
