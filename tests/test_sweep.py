@@ -105,7 +105,10 @@ def test_a_failed_run_is_recorded_and_the_others_go_on(tmp_path, capsys):
     # the polygon cannot hold the merging tissue's two circles: refused when it starts
     path = tmp_path / "mixed.toml"
     path.write_text('base = "merging"\n[axes]\nsolver = ["parametric", "phase-field"]\n'
-                    + TINY_SET + 'parametric = {dt = 0.005, vertices = 48, h_bulk = 0.1}\n',
+                    "[set]\noutput = {t_end = 1.0, snapshot_every = 0.25}\n"
+                    "phase_field = {epsilon = 0.1, h_fine = 0.04, h_interior = 0.1, "
+                    'h_coarse = 0.6, coupling = "consistent"}\n'
+                    "parametric = {dt = 0.005, vertices = 48, h_bulk = 0.1}\n",
                     encoding="utf-8")
     assert _sweep(path, tmp_path / "out", "--workers", "1") == 1
     err = capsys.readouterr().err
@@ -113,8 +116,10 @@ def test_a_failed_run_is_recorded_and_the_others_go_on(tmp_path, capsys):
     assert rows["parametric"]["ended"].startswith("refused: the polygon solver cannot")
     assert rows["parametric"]["label"] is None and rows["parametric"]["file"] is None
     assert "merging_solver-parametric: refused" in err
-    assert rows["phase-field"]["ended"] == "done"
-    assert rows["phase-field"]["components"] == 2  # the circles have not met by t = 0.02
+    merged = rows["phase-field"]
+    assert merged["ended"] == "done" and merged["label"] == "merged"
+    # the two circles of the zero contour have become one by t = 1
+    assert (merged["components_max"], merged["components"], merged["holes"]) == (2, 1, 0)
 
 
 def test_run_names_show_lists_strings_and_enough_digits(tmp_path):
