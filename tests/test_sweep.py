@@ -304,6 +304,20 @@ def test_bad_atlas_options_are_one_line_and_status_2(local, capsys, extra, needl
     assert err.count("\n") == 1 and err.startswith(PREFIX) and needle in err
 
 
+@pytest.mark.parametrize("text, needle", [
+    ("", "not a results table"),
+    ("a,b\n1,2,3\n", "line 2"),
+    ("name,label\nx,round\n", "fewer than two keys"),
+    (b"\xff\xfe", "not a results table"),
+])
+def test_a_file_that_is_not_a_results_table_is_refused(tmp_path, capsys, text, needle):
+    path = tmp_path / "results.csv"
+    (path.write_bytes if isinstance(text, bytes) else path.write_text)(text)
+    assert main(["atlas", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(PREFIX) and needle in err
+
+
 def test_findings_are_the_runs_that_disagree_with_linear_theory():
     from phasetumour.analysis.stability import findings, growth_rate
 

@@ -11,6 +11,7 @@ parameters). The runs that disagree with the linear theory are printed and writt
 to ``<FILE>-findings.txt``.
 """
 
+import csv
 import math
 from pathlib import Path
 
@@ -73,8 +74,9 @@ def main(args):
         raise UserError(f"{path}: no such file")
     try:
         rows = read_table(path)
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot read ({exc})") from None
+    except (OSError, UnicodeDecodeError, ValueError, csv.Error) as exc:
+        raise UserError(f"{path}: not a results table of `python -m phasetumour sweep` "
+                        f"({exc})") from None
     if not rows or "name" not in rows[0] or "label" not in rows[0]:
         raise UserError(f"{path}: not a results table of `python -m phasetumour sweep`")
     varying = axes_of(rows)

@@ -111,9 +111,23 @@ def _parse(text):
 
 
 def read_table(path):
-    """The rows of a results CSV as dicts, numbers as numbers (``None`` where empty)."""
+    """The rows of a results CSV as dicts, numbers as numbers (``None`` where empty).
+
+    Raises
+    ------
+    ValueError
+        When a row has more or fewer cells than the header (not such a table).
+    """
     with open(path, newline="", encoding="utf-8") as f:
-        return [{k: _parse(v) for k, v in row.items()} for row in csv.DictReader(f)]
+        lines = list(csv.reader(f))
+    if not lines:
+        return []
+    header = lines[0]
+    for number, cells in enumerate(lines[1:], 2):
+        if len(cells) != len(header):
+            raise ValueError(f"line {number} has {len(cells)} cells, the header "
+                             f"{len(header)}")
+    return [{k: _parse(v) for k, v in zip(header, cells)} for cells in lines[1:]]
 
 
 def is_number(value):
