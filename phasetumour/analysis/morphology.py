@@ -61,6 +61,7 @@ class Shape:
     holes: int
 
     def as_dict(self):
+        """The descriptors by name."""
         return asdict(self)
 
 

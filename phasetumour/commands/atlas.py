@@ -16,7 +16,7 @@ import math
 from pathlib import Path
 
 from ..analysis.fronts import region
-from ..analysis.stability import MODE, findings, growth_rate
+from ..analysis.stability import MODE, findings
 from ..analysis.summary import DESCRIPTORS
 from ..core.errors import UserError
 from ..core.runfile import read_run

@@ -10,7 +10,6 @@ descriptors.
 """
 
 import csv
-import math
 from pathlib import Path
 
 from ..analysis.summary import DESCRIPTORS
@@ -24,6 +23,7 @@ FIXED = ("ended", "reused", "wall_seconds", "steps", "t_end")
 
 
 def columns(sweep):
+    """The table's columns for ``sweep``, in order (see the module's docstring)."""
     swept = list(sweep.axes)
     return (["name"] + swept + [k for k in MODEL if k not in swept] + list(FIXED)
             + list(DESCRIPTORS) + ["file"])
@@ -128,7 +128,3 @@ def read_table(path):
             raise ValueError(f"line {number} has {len(cells)} cells, the header "
                              f"{len(header)}")
     return [{k: _parse(v) for k, v in zip(header, cells)} for cells in lines[1:]]
-
-
-def is_number(value):
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
