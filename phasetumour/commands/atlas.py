@@ -45,7 +45,7 @@ def _final_region(directory, row):
     return region(run, run.snapshots[-1]) if run.snapshots else None
 
 
-def _panels(rows, x, y, others, directory):
+def _panels(rows, x, y, others, directory, found):
     from ..graphics.atlas import Panel
 
     groups = {}
@@ -54,7 +54,8 @@ def _panels(rows, x, y, others, directory):
     panels = []
     for values, group in groups.items():
         xs, ys = sorted({r[x] for r in group}), sorted({r[y] for r in group})
-        cells = {(xs.index(r[x]), ys.index(r[y])): (r.get("label"), _final_region(directory, r))
+        cells = {(xs.index(r[x]), ys.index(r[y])):
+                 (r.get("label"), _final_region(directory, r), r["name"] in found)
                  for r in group}
         fixed = group[0] if x in MODEL and y in MODEL else None
         initial = sorted(r["radius_initial"] for r in group
@@ -99,9 +100,9 @@ def main(args):
     if not out.parent.is_dir():
         raise UserError(f"--out {out}: no directory {out.parent}")
     others = [k for k in varying if k not in (x, y)]
-    panels = _panels(rows, x, y, others, path.parent)
-    draw_atlas(panels, x, y, out, args.radius, title=f"{path.parent.name}: final fronts")
     found = findings(rows, args.radius)
+    panels = _panels(rows, x, y, others, path.parent, {row["name"] for row, _, _ in found})
+    draw_atlas(panels, x, y, out, args.radius, title=f"{path.parent.name}: final fronts")
     lines = [f"{row['name']}: {why} (lambda_{MODE} = {rate:+.3g} at the {args.radius} "
              f"radius)" for row, rate, why in found]
     report = out.with_name(out.stem + "-findings.txt")

@@ -23,6 +23,7 @@ COLOURS = {"round": "tab:blue", "elongating": "tab:orange", "tip-splitting": "ta
            "merged": "tab:purple", "shrinking": "tab:grey"}
 FAILED = "white"
 UNSTABLE = "#f4dcdc"
+FINDING = "red"
 
 
 def _index_map(values):
@@ -53,7 +54,7 @@ def _path(polygons, centre, scale, offset):
 
 
 def _panel(ax, cells, xs, ys, x_key, y_key, boundary, scale):
-    """One atlas: ``cells`` maps (i, j) to (label, polygons or None)."""
+    """One atlas: ``cells`` maps (i, j) to (label, polygons or None, whether a finding)."""
     ax.set_xlim(-0.5, len(xs) - 0.5)
     ax.set_ylim(-0.5, len(ys) - 0.5)
     if boundary is not None:
@@ -63,15 +64,17 @@ def _panel(ax, cells, xs, ys, x_key, y_key, boundary, scale):
             ax.contourf(px, py, rate, levels=[0, np.inf], colors=[UNSTABLE], zorder=0)
         if np.nanmin(rate) < 0 < np.nanmax(rate):
             ax.contour(px, py, rate, levels=[0], colors="k", linestyles="--", linewidths=1)
-    for (i, j), (label, polygons) in cells.items():
+    for (i, j), (label, polygons, finding) in cells.items():
         if not polygons:
             ax.text(i, j, "no file" if polygons is None else "vanished", ha="center",
                     va="center", fontsize=6, color="0.3")
             continue
         lo, hi = _bounds(polygons)
         path = _path(polygons, (lo + hi) / 2, scale, np.array([i, j], dtype=float))
-        ax.add_patch(PathPatch(path, facecolor=COLOURS.get(label, FAILED), edgecolor="k",
-                               linewidth=0.6, alpha=0.85, zorder=2))
+        # a run that disagrees with the linear theory is outlined in red
+        ax.add_patch(PathPatch(path, facecolor=COLOURS.get(label, FAILED),
+                               edgecolor=FINDING if finding else "k",
+                               linewidth=1.8 if finding else 0.6, alpha=0.85, zorder=2))
     ax.set_xticks(range(len(xs)), [f"{v:g}" for v in xs], fontsize=7)
     ax.set_yticks(range(len(ys)), [f"{v:g}" for v in ys], fontsize=7)
     ax.set_xlabel(x_key)
@@ -81,8 +84,8 @@ def _panel(ax, cells, xs, ys, x_key, y_key, boundary, scale):
 
 @dataclass
 class Panel:
-    """One atlas: its title, its cells ``{(i, j): (label, polygons)}`` (polygons ``None``
-    for a run without a file), the values ``xs`` and ``ys`` of the two keys, and for the
+    """One atlas: its title, its cells ``{(i, j): (label, polygons, finding)}`` (polygons
+    ``None`` for a run without a file; ``finding`` when it disagrees with the theory), the values ``xs`` and ``ys`` of the two keys, and for the
     stability boundary a row with the other model parameters (``None``: no boundary,
     the keys are not both model parameters) and the radius of ``radius = "initial"``."""
 
@@ -97,7 +100,7 @@ class Panel:
 def _extent(panels):
     """The largest width or height of a final region: one scale for every thumbnail."""
     sizes = [max(hi[0] - lo[0], hi[1] - lo[1]) for panel in panels
-             for _, polygons in panel.cells.values() if polygons
+             for _, polygons, _ in panel.cells.values() if polygons
              for lo, hi in [_bounds(polygons)]]
     return max(sizes, default=1.0)
 
@@ -141,6 +144,8 @@ def draw_atlas(panels, x_key, y_key, path, radius="steady", title=""):
     handles = [Patch(color=c, label=k) for k, c in COLOURS.items()]
     handles.append(Patch(facecolor=UNSTABLE, edgecolor="k", linestyle="--",
                          label=f"mode {MODE} grows at the {radius} radius"))
+    handles.append(Patch(facecolor="none", edgecolor=FINDING, linewidth=1.8,
+                         label="disagrees with the linear theory"))
     fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=7,
                frameon=False)
     if title:
