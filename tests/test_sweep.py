@@ -292,6 +292,34 @@ def test_the_atlas_of_the_test_sweep(local, tmp_path, capsys):
     assert "0 findings" in capsys.readouterr().out
 
 
+def test_an_atlas_has_a_panel_per_value_of_the_other_keys_and_lists_findings(local, tmp_path,
+                                                                          capsys):
+    """A table made from the test sweep's: its four files under two values of a third
+    key, as if at Q = 0.5 from an ellipse. Mode 2 grows where 3 alpha beta < 2 Q^3 = 0.25,
+    at every point but alpha = 1, beta = 0.1: a round run there agrees with the theory,
+    elsewhere it is a finding."""
+    from phasetumour.sweep.table import write_table
+
+    _, out, rows = local
+    made = []
+    for solver in ("phase-field", "parametric"):
+        for row in rows:
+            made.append(row | {"name": f"{row['name']}-{solver}", "solver": solver,
+                               "model.Q": 0.5, "aspect_initial": 2.0, "lobes_initial": 2,
+                               "file": str(out / row["file"])})
+    made[0]["label"] = "elongating"  # agrees with the theory: not a finding
+    write_table(made, list(made[0]), tmp_path)
+    assert main(["atlas", str(tmp_path / "results.csv")]) == 0
+    printed = capsys.readouterr().out
+    assert "(8 runs, 2 panels)" in printed and "5 findings" in printed
+    listed = [line.partition(":")[0]
+              for line in (tmp_path / "atlas-findings.txt").read_text().splitlines()]
+    assert listed == [row["name"] for row in made[1:]
+                      if "alpha-1_beta-0.1-" not in row["name"]]
+    assert printed.count("round where mode 2 grows") == 5
+    assert (tmp_path / "atlas.png").stat().st_size > 10_000
+
+
 @pytest.mark.parametrize("extra, needle", [
     (["--x", "model.delta"], "model.delta"),
     (["--x", "label"], "not a number"),
