@@ -392,7 +392,8 @@ def test_a_dask_cluster_gives_the_same_table(local, tmp_path):
         assert _sweep(path, tmp_path / "dask", "--scheduler", address) == 0
         # workers that do not share the directory: each file comes back to the client
         assert _sweep(path, tmp_path / "sent", "--scheduler", address, "--return-files") == 0
+    written = sorted(p.name for p in (local[1] / "runs").iterdir())
+    assert {f"{name}.h5" for name in NAMES} <= set(written)  # and the XDMF beside each
     for out in ("dask", "sent"):
         assert _numbers(read_table(tmp_path / out / "results.csv")) == _numbers(rows)
-        assert sorted(p.name for p in (tmp_path / out / "runs").iterdir()) == [
-            f"{name}.h5" for name in NAMES]
+        assert sorted(p.name for p in (tmp_path / out / "runs").iterdir()) == written

@@ -1,4 +1,4 @@
-"""Command line: ``python -m phasetumour run | list | show | converge | bench | plot |
+"""Command line: ``python -m phasetumour run | list | show | xdmf | converge | bench | plot |
 compare | movie | paper | sweep | atlas``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
@@ -118,6 +118,25 @@ def cmd_show(args):
     return 0
 
 
+def cmd_xdmf(args):
+    import h5py
+
+    from ..core.runfile import unreadable, write_xdmf
+
+    if not Path(args.file).is_file():
+        raise UserError(f"{args.file}: no such file")
+    if not h5py.is_hdf5(args.file):
+        raise UserError(f"{args.file}: not an HDF5 file")
+    try:
+        path, count = write_xdmf(args.file)
+    except OSError as exc:
+        raise UserError(f"{args.file}: {unreadable(exc)}") from None
+    except (KeyError, ValueError) as exc:
+        raise UserError(str(exc).strip("'\"")) from None
+    print(f"wrote {path}: {count} snapshots")
+    return 0
+
+
 def _warn(scenario, history):
     for message in get(scenario.solver).run_warnings(scenario, history):
         print(f"phasetumour: warning: {message}", file=sys.stderr)
@@ -193,7 +212,8 @@ def build_parser():
                      description="Simulate the Eyles-King-Styles tissue-growth model.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5")
+    run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5 "
+                         "(and DIR/<name>.xdmf)")
     run.add_argument("file", nargs="?",
                      help="scenario TOML file, or the name of a shipped one (list)")
     run.add_argument("--resume", metavar="FILE.h5",
@@ -214,6 +234,11 @@ def build_parser():
     show = sub.add_parser("show", help="summary of a run file")
     show.add_argument("file", help="HDF5 file written by run")
     show.set_defaults(func=cmd_show)
+
+    xdmf = sub.add_parser("xdmf", help="write FILE.xdmf beside a run file, to open it in "
+                          "ParaView (every run writes it; for older run files)")
+    xdmf.add_argument("file", help="HDF5 file written by run")
+    xdmf.set_defaults(func=cmd_xdmf)
 
     conv = sub.add_parser("converge", help="error against epsilon, per coupling")
     conv.add_argument("file", help="scenario TOML file")

@@ -4,7 +4,8 @@ Root attributes ``scenario`` (the TOML text as run), ``solver``, ``version``, an
 end ``ended`` (why the run stopped) and ``wall_seconds``, with ``last_good_snapshot`` and
 ``last_good_t`` when a solver stopped the run (that snapshot has ``last_good = True``); group
 ``history`` of 1-D float datasets extended every step; groups ``snapshots/000000``, ...
-each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
+each with attribute ``t``, 1-D datasets of cell (or vertex) values and the datasets of
+the solver's meshes; beside it ``NAME.xdmf`` (:mod:`.xdmf`) when the solver has meshes.
 """
 
 import time
@@ -16,6 +17,7 @@ import numpy as np
 
 from .. import __version__
 from .errors import UserError
+from .xdmf import XdmfWriter
 
 #: Version of the layout: 2 marks whole snapshots ``complete`` and may hold checkpoints.
 FORMAT = 2
@@ -48,9 +50,10 @@ def _refuse_if_in_use(path):
 
 
 class RunWriter:
-    """Write one run file, flushing the history at most every ``flush_seconds``."""
+    """Write one run file, flushing the history at most every ``flush_seconds``, and
+    the XDMF of its ``meshes`` (:mod:`.xdmf`; none without meshes)."""
 
-    def __init__(self, path, scenario_text, solver, flush_seconds=1.0):
+    def __init__(self, path, scenario_text, solver, flush_seconds=1.0, meshes=()):
         self.path = str(path)
         _refuse_if_in_use(self.path)
         self.file = h5py.File(self.path, "w")
@@ -66,9 +69,22 @@ class RunWriter:
         # leave a superblock pointing at object headers never written
         self.file.flush()
         self._last_flush = self._opened = time.monotonic()
+        self._start_xdmf(meshes)
+
+    def _start_xdmf(self, meshes):
+        """The XDMF of the whole snapshots in the file so far, written at once: a
+        previous run's XDMF may name snapshots that the file no longer has."""
+        self.meshes = tuple(meshes)
+        self._last_mesh = {}
+        self.xdmf = XdmfWriter(self.path, self.meshes) if self.meshes else None
+        if self.xdmf is not None:
+            for group in complete_snapshots(self.file):
+                _add_meshes(group, self.meshes)
+                self.xdmf.add(group)
+            self.xdmf.write()
 
     @classmethod
-    def reopen(cls, path, snapshots, rows, scenario_text, flush_seconds=1.0):
+    def reopen(cls, path, snapshots, rows, scenario_text, flush_seconds=1.0, meshes=()):
         """Continue writing the run file ``path`` after its first ``snapshots`` snapshots
         and ``rows`` history rows (what :mod:`phasetumour.core.resume` resumes from):
         anything written after them, and the marks of how the run ended, are removed;
@@ -90,6 +106,7 @@ class RunWriter:
         self._last_flush = time.monotonic()
         self._opened = self._last_flush - float(self.file.attrs.pop("wall_seconds", 0.0))
         self.file.flush()
+        self._start_xdmf(meshes)
         return self
 
     def append_history(self, row):
@@ -115,10 +132,12 @@ class RunWriter:
     def write_snapshot(self, t, arrays, step=None, resume=None):
         """Store the arrays of one snapshot at time ``t`` after ``step`` steps, with
         ``resume`` = (arrays, attributes) of the solver's checkpoint in its group
-        ``resume`` (which then leaves the earlier snapshots); returns its index.
+        ``resume`` (which then leaves the earlier snapshots), and the datasets of the
+        meshes; returns its index.
 
         The attribute ``complete`` is set last, after everything else reached the file:
-        a run killed while writing leaves a snapshot without it, which readers skip.
+        a run killed while writing leaves a snapshot without it, which readers skip. The
+        XDMF lists the snapshot only then.
         """
         index = len(self.snapshots)
         group = self.snapshots.create_group(f"{index:06d}")
@@ -126,6 +145,8 @@ class RunWriter:
         if step is not None:
             group.attrs["step"] = int(step)
         _store(group, arrays)
+        for mesh in self.meshes:
+            self._store_mesh(group, mesh, arrays)
         if resume is not None:
             resume_arrays, resume_attrs = resume
             sub = _store(group.create_group("resume"), resume_arrays)
@@ -140,7 +161,22 @@ class RunWriter:
             # reuses its space for the next
             for name in sorted(self.snapshots)[:index]:
                 self.snapshots[name].pop("resume", None)
+        if self.xdmf is not None:
+            self.xdmf.add(group)
+            self.xdmf.write()
         return index
+
+    def _store_mesh(self, group, mesh, arrays):
+        inputs = [np.asarray(arrays[key]) for key in mesh.inputs]
+        last = self._last_mesh.get(mesh.name)
+        if last is not None and all(np.array_equal(a, b) for a, b in zip(inputs, last[0])):
+            # No regrid since the last snapshot: hard links to its mesh, which is most
+            # of the size a snapshot gains
+            for name in mesh.derived:
+                group[name] = last[1][name]
+            return
+        _store(group, mesh.arrays(arrays))
+        self._last_mesh[mesh.name] = ([a.copy() for a in inputs], group)
 
     def mark_last_good(self):
         """Mark the last snapshot as the last good state of a run a solver stopped
@@ -185,6 +221,60 @@ def complete_snapshots(f):
 def snapshot_arrays(group):
     """The datasets of a snapshot group (its ``resume`` group left out)."""
     return {k: v[()] for k, v in group.items() if isinstance(v, h5py.Dataset)}
+
+
+def _add_meshes(group, meshes):
+    """Store the datasets of ``meshes`` that the snapshot ``group`` lacks (a run file
+    written before there were XDMF files)."""
+    for mesh in meshes:
+        if not all(name in group for name in mesh.derived):
+            _store(group, mesh.arrays(group))
+
+
+def write_xdmf(path, meshes=None):
+    """Write the XDMF beside an existing run file, first adding the meshes' datasets
+    that its snapshots lack.
+
+    Parameters
+    ----------
+    path : str or Path
+        The run file.
+    meshes : tuple, optional
+        Default: those of the file's solver.
+
+    Returns
+    -------
+    pathlib.Path, int
+        The XDMF written and the number of snapshots it lists (the whole ones).
+
+    Raises
+    ------
+    OSError
+        When the file cannot be read, or lacks datasets and cannot be written.
+    KeyError
+        When its solver is unknown.
+    ValueError
+        When it is not a run file, or its solver has no meshes.
+    """
+    from .solvers import get
+
+    with h5py.File(path, "r") as f:
+        if "snapshots" not in f or "solver" not in f.attrs:
+            raise ValueError(f"{path}: not a phasetumour run file")
+        solver = str(f.attrs["solver"])
+        meshes = get(solver).meshes if meshes is None else tuple(meshes)
+        stored = all(name in group for group in complete_snapshots(f)
+                     for mesh in meshes for name in mesh.derived)
+    if not meshes:
+        raise ValueError(f"{path}: the {solver} solver shows nothing in an XDMF file")
+    writer = XdmfWriter(path, meshes)
+    with h5py.File(path, "r" if stored else "a") as f:
+        snapshots = complete_snapshots(f)
+        for group in snapshots:
+            _add_meshes(group, meshes)
+            writer.add(group)
+    writer.write()
+    return writer.path, len(snapshots)
 
 
 def read_history(path):

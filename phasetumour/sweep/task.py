@@ -5,8 +5,8 @@ The worker needs nothing from the client but the :class:`Task` (the scenario's t
 and the absolute path of its run file), so the same function serves a
 ``ProcessPoolExecutor`` and a ``dask.distributed`` cluster whose workers see that path
 (a shared directory). For workers that do not, a task with ``ship`` runs in a
-temporary directory of the worker and returns the file's bytes in its row
-(``file_bytes``), which the client writes (:func:`store_shipped`).
+temporary directory of the worker and returns the bytes of the run file and of its
+XDMF in its row, which the client writes (:func:`store_shipped`).
 """
 
 import os
@@ -62,8 +62,10 @@ def run_task(task):
         try:
             path = Path(folder) / Path(task.path).name
             row = _run(task, str(path))
-            if path.is_file():
-                row["file_bytes"] = path.read_bytes()
+            # the XDMF beside it names the run file by its name, which the client keeps
+            for key, file in (("file_bytes", path), ("xdmf_bytes", path.with_suffix(".xdmf"))):
+                if file.is_file():
+                    row[key] = file.read_bytes()
             return row
         finally:
             shutil.rmtree(folder, ignore_errors=True)
@@ -99,15 +101,17 @@ def _run(task, path):
 
 
 def store_shipped(task, row):
-    """Write the run file a shipping worker returned in ``row`` to ``task.path`` (whole
-    or not at all: a temporary name, then a rename); ``row`` loses its bytes."""
-    data = row.pop("file_bytes", None)
-    if data is None:
-        return
-    partial = f"{task.path}.part"
-    with open(partial, "wb") as f:
-        f.write(data)
-    os.replace(partial, task.path)
+    """Write the run file (and its XDMF) a shipping worker returned in ``row`` beside
+    ``task.path``, each whole or not at all (a temporary name, then a rename); ``row``
+    loses the bytes."""
+    for key, path in (("file_bytes", Path(task.path)),
+                      ("xdmf_bytes", Path(task.path).with_suffix(".xdmf"))):
+        data = row.pop(key, None)
+        if data is None:
+            continue
+        partial = path.with_name(path.name + ".part")
+        partial.write_bytes(data)
+        os.replace(partial, path)
 
 
 def describe(task, scenario, ended, reused, path=None):
