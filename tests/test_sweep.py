@@ -261,6 +261,14 @@ def test_descriptors_of_made_up_shapes():
     assert describe([]).components == 0
 
 
+def test_a_3d_snapshot_is_not_taken_for_a_plane_region():
+    from phasetumour.analysis.fronts import snapshot_region
+
+    arrays = {k: np.zeros(8) for k in ("x", "y", "z", "h", "phi")}
+    with pytest.raises(ValueError, match="3D"):
+        snapshot_region(arrays, box=1.0)
+
+
 def test_labels_of_made_up_histories():
     circle, grown = describe([disc(0, 0, 1)]), describe([disc(0, 0, 1.2)])
     assert label([circle, grown]) == "round"

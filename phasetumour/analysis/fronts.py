@@ -43,6 +43,9 @@ def snapshot_region(arrays, box=None):
     box : float, optional
         Half-width of the phase field's square (needed with ``phi``).
     """
+    if "z" in arrays:
+        # an octree snapshot: its region is a volume, which these descriptors do not cover
+        raise ValueError("a 3D snapshot has no region in the plane")
     if "phi" in arrays:
         return _phase_field_region(*(np.asarray(arrays[k], dtype=float)
                                      for k in ("x", "y", "h", "phi")), box)
