@@ -17,20 +17,22 @@ SHIPPED_RUNS = Path(str(files("phasetumour") / "runs"))
 SHIPPED_SWEEPS = SHIPPED_RUNS / "sweeps"
 
 
-def sweep_path(file):
-    """``file`` if it exists, else the shipped sweep of that name, else ``file``."""
+def _shipped(file, folder):
+    """``file`` if it exists, else the file of that name (``merging`` or
+    ``merging.toml``) in ``folder``, else ``file`` unchanged (its loader then names it as
+    missing)."""
     path = Path(file)
     if path.exists() or path.parent != Path("."):
         return path
-    shipped = SHIPPED_SWEEPS / (path.name if path.suffix == ".toml" else f"{path.name}.toml")
+    shipped = folder / (path.name if path.suffix == ".toml" else f"{path.name}.toml")
     return shipped if shipped.is_file() else path
 
 
 def scenario_path(file):
-    """``file`` if it exists, else the shipped scenario of that name (``merging`` or
-    ``merging.toml``), else ``file`` unchanged (its loader then names it as missing)."""
-    path = Path(file)
-    if path.exists() or path.parent != Path("."):
-        return path
-    shipped = SHIPPED_RUNS / (path.name if path.suffix == ".toml" else f"{path.name}.toml")
-    return shipped if shipped.is_file() else path
+    """``file``, or the shipped scenario of that name (:func:`_shipped`)."""
+    return _shipped(file, SHIPPED_RUNS)
+
+
+def sweep_path(file):
+    """``file``, or the shipped sweep of that name (:func:`_shipped`)."""
+    return _shipped(file, SHIPPED_SWEEPS)
