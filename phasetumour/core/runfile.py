@@ -65,6 +65,7 @@ class RunWriter:
         self.snapshots = self.file.create_group("snapshots")
         self.flush_seconds = flush_seconds
         self._rows = []
+        self._checkpointed = []  # the snapshots that hold a checkpoint
         # the skeleton on disk at once: a process killed before the first flush would
         # leave a superblock pointing at object headers never written
         self.file.flush()
@@ -103,6 +104,8 @@ class RunWriter:
         self.file.attrs["scenario"] = scenario_text
         self.flush_seconds = flush_seconds
         self._rows = []
+        # a kill between two checkpoints' writes can leave more than one
+        self._checkpointed = [name for name, g in self.snapshots.items() if "resume" in g]
         self._last_flush = time.monotonic()
         self._opened = self._last_flush - float(self.file.attrs.pop("wall_seconds", 0.0))
         self.file.flush()
@@ -159,8 +162,9 @@ class RunWriter:
             # one checkpoint is enough to continue from, and the file half the size;
             # the older one goes only now that the new one is whole on disk, and HDF5
             # reuses its space for the next
-            for name in sorted(self.snapshots)[:index]:
-                self.snapshots[name].pop("resume", None)
+            for name in self._checkpointed:
+                del self.snapshots[name]["resume"]
+            self._checkpointed = [group.name.rsplit("/", 1)[1]]
         if self.xdmf is not None:
             self.xdmf.add(group)
             self.xdmf.write()
