@@ -19,6 +19,7 @@ register(Solver(
     stepper="parametric.simulation:ParametricStepper",
     bench="parametric.bench:main",
     quick="parametric.settings:quick_overrides",
+    checks=(settings.check_grid, settings.check_step_count),
     drawn=("u",),
     colour="tab:red",
 ))

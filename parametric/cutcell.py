@@ -64,6 +64,7 @@ import shapely
 
 from . import cutcell_kernels as kernels
 from .curve import edge_normals, shifted
+from .settings import MAX_CELLS_ACROSS
 
 __all__ = ["CutCells", "cut_cells", "validated"]
 
@@ -184,7 +185,8 @@ def validated(vertices, h):
     Raises
     ------
     ValueError
-        For a polygon that is not simple or not counter-clockwise, or ``h <= 0``.
+        For a polygon that is not simple or not counter-clockwise, ``h <= 0``, or a grid
+        of more than :data:`parametric.settings.MAX_CELLS_ACROSS` cells across.
     """
     v = np.asarray(vertices, dtype=float)
     if v.ndim != 2 or v.shape[1] != 2 or v.shape[0] < 3:
@@ -198,7 +200,12 @@ def validated(vertices, h):
     if not shapely.is_ccw(polygon.exterior):
         raise ValueError("the polygon must be counter-clockwise")
     origin = v.min(axis=0) - h
-    shape = tuple(int(s) for s in np.ceil((v.max(axis=0) - origin) / h).astype(int) + 1)
+    # past the int64 range the shape wrapped negative, and the kernels crashed the process
+    across = (v.max(axis=0) - origin) / h
+    if not np.all(across <= MAX_CELLS_ACROSS):
+        raise ValueError(f"the polygon spans {across.max():.4g} cells of size h = {h:g}, "
+                         f"more than {MAX_CELLS_ACROSS}")
+    shape = tuple(int(s) for s in np.ceil(across).astype(int) + 1)
     return v, h, origin, shape
 
 
@@ -321,7 +328,8 @@ def cut_cells(vertices, h):
     Raises
     ------
     ValueError
-        For a polygon that is not simple or not counter-clockwise, or ``h <= 0``.
+        For a polygon that is not simple or not counter-clockwise, ``h <= 0``, or a grid
+        of more than :data:`parametric.settings.MAX_CELLS_ACROSS` cells across.
     """
     v, h, origin, shape = validated(vertices, h)
     nx, ny = shape

@@ -7,10 +7,15 @@ import math
 from dataclasses import dataclass
 
 from ..scenario.config import ScenarioError
-from ..scenario.convert import POSITIVE, checked, number, one_of, scenario_error
+from ..scenario.convert import LENGTH, POSITIVE, checked, number, one_of, scenario_error
 from ..scenario.schema import SHAPE_TABLE, Field
+from ..scenario.validate import check_steps
 
 COUPLINGS = ("consistent", "paper")
+
+#: The finest quadtree level ``build_quadtree`` builds (cells of ``2 box / 2**15``);
+#: the grid package may not be imported here, so a test ties the two together.
+MAX_LEVEL = 15
 
 
 @dataclass(frozen=True)
@@ -69,13 +74,13 @@ def _time_step(key, value):
 
 
 FIELDS = {
-    "epsilon": Field(POSITIVE),
+    "epsilon": Field(LENGTH),
     "dt": Field(_time_step),
     "dt_tol": Field(checked(number, lambda x: 0 < x <= 0.5, "be in (0, 0.5]"), 0.05),
-    "box": Field(POSITIVE),
-    "h_fine": Field(POSITIVE),
-    "h_interior": Field(POSITIVE),
-    "h_coarse": Field(POSITIVE),
+    "box": Field(LENGTH),
+    "h_fine": Field(LENGTH),
+    "h_interior": Field(LENGTH),
+    "h_coarse": Field(LENGTH),
     "buffer": Field(POSITIVE, lambda pf: 4.0 * pf["h_fine"]),
     "pressure_tol": Field(checked(number, lambda x: 0 < x < 1, "be in (0, 1)"), 1e-8),
     "pressure_step_tol": Field(checked(number, lambda x: 0 <= x < 1, "be in [0, 1)"), 0.1),
@@ -116,6 +121,26 @@ def check_dt(doc: dict) -> None:
         )
 
 
+def check_levels(doc: dict) -> None:
+    # level_for(box, h) = ceil(log2(2 box / h) - 1e-9), compared without the logarithm
+    # so that a ratio past the float range is refused rather than overflowing
+    pf = doc.get("phase_field")
+    if pf is None:
+        return
+    across = 2.0 * pf["box"] / pf["h_fine"]
+    if not across <= 2.0 ** (MAX_LEVEL + 1e-9):
+        raise scenario_error(
+            "phase_field.h_fine",
+            f"2 box / h_fine = {across:.4g} cells across the box, more than the "
+            f"quadtree's 2**{MAX_LEVEL} = {2**MAX_LEVEL}: h_fine must be >= "
+            f"{2.0 * pf['box'] / 2**MAX_LEVEL:.4g} for box = {pf['box']!r}",
+        )
+
+
+def check_step_count(doc: dict) -> None:
+    check_steps(doc, "phase_field")
+
+
 def check_fits(doc: dict) -> None:
     # The initial profile needs the whole band |d| < pi*eps/2 inside D, clear of the
     # boundary cells (the solver stops when the band touches them).
@@ -133,6 +158,15 @@ def check_fits(doc: dict) -> None:
             f"the initial shape ({init['shape']}) reaches {reach:.4g} from the origin in x or y, "
             f"more than phase_field.box - pi*epsilon/2 - h_fine = {pf['box'] - margin:.4g} "
             "(the interface band must fit in the box)",
+        )
+    # Smaller than a cell the shape is not seen, and its extreme aspect ratios overflowed
+    # the ellipse's foot-point solve; above h_fine it is within 2**15 of the box.
+    key, size = shape.smallest(init)
+    if not size >= pf["h_fine"]:
+        raise scenario_error(
+            f"initial.{key}",
+            f"{size!r} is below one fine cell, phase_field.h_fine = {pf['h_fine']!r}: "
+            "the grid cannot resolve the initial shape",
         )
 
 

@@ -94,8 +94,13 @@ def list_of(item: Converter, what: str, min_length: int = 0) -> Converter:
 POSITIVE = checked(number, lambda x: x > 0, "be > 0")
 NONNEGATIVE = checked(number, lambda x: x >= 0, "be >= 0")
 POSITIVE_INT = checked(integer, lambda n: n > 0, "be a positive integer")
-POINT = array_of(number, number, what="[x, y] of two numbers")
-SEMI_AXES = array_of(POSITIVE, POSITIVE, what="[a, b] of two positive numbers")
+# Lengths and coordinates stay within 1e100 (lengths above 1e-100), so that squares and
+# products of three of them are normal floats: the shapes and the grids square them
+# (semi_axes = [1e308, 1] overflowed, [5e-301, 1e-300] divided by zero).
+LENGTH = checked(POSITIVE, lambda x: 1e-100 <= x <= 1e100, "be in [1e-100, 1e100]")
+COORDINATE = checked(number, lambda x: abs(x) <= 1e100, "be in [-1e100, 1e100]")
+POINT = array_of(COORDINATE, COORDINATE, what="[x, y] of two numbers")
+SEMI_AXES = array_of(LENGTH, LENGTH, what="[a, b] of two positive numbers")
 NAME_RE = re.compile(r"[A-Za-z0-9._-]+")
 SINGLE_LINE = checked(string, lambda s: "\n" not in s and "\r" not in s, "be a single line")
 

@@ -7,11 +7,24 @@ import operator
 from typing import Any, Callable, NamedTuple
 
 from .convert import (
-    NAME_RE, NONNEGATIVE, POINT, POSITIVE, POSITIVE_INT, SEMI_AXES, SINGLE_LINE,
-    Converter, array_of, checked, scenario_error, integer, list_of, number, one_of, string,
+    COORDINATE, LENGTH, NAME_RE, NONNEGATIVE, POINT, POSITIVE, POSITIVE_INT, SEMI_AXES,
+    SINGLE_LINE, Converter, array_of, checked, scenario_error, list_of, one_of, string,
 )
 
 REQUIRED = object()
+
+#: The highest mode number of a perturbed shape: the shapes are sampled at 4096 points
+#: (``phasetumour.shapes.base.ParametricShape.n_samples``), four to its shortest wave;
+#: a mode past the float range would not even convert (10**400 was a traceback).
+MAX_MODE = 1024
+MODE = checked(POSITIVE_INT, lambda n: n <= MAX_MODE, f"be <= {MAX_MODE}")
+
+#: The most fixed steps (``t_end / dt``) and snapshot times (``t_end / snapshot_every``)
+#: a run may ask for. The longest shipped run takes 3e4 steps and writes 300 snapshots;
+#: past these a run never ends (``t_end / dt`` can even overflow) or its list of
+#: snapshot times does not fit in memory, and a step or period typed wrongly is likelier.
+MAX_STEPS = 10**9
+MAX_SNAPSHOTS = 10**6
 
 
 class Field(NamedTuple):
@@ -56,6 +69,8 @@ class _Shape(NamedTuple):
     # initial -> [(center, (half-width in x, half-width in y)), ...]: axis-aligned boxes
     # that together contain the shape (conservative for the perturbed shapes)
     pieces: Callable[[dict], list]
+    # initial -> (key, its least length): what a grid must resolve
+    smallest: Callable[[dict], tuple]
 
 
 def _polar_reach(s: dict) -> float:
@@ -65,46 +80,51 @@ def _polar_reach(s: dict) -> float:
 _CENTER = Field(POINT, [0, 0])
 SHAPE_TABLE = {
     "circle": _Shape(
-        {"radius": Field(POSITIVE), "center": _CENTER},
+        {"radius": Field(LENGTH), "center": _CENTER},
         "radius",
         lambda s: [(s["center"], (s["radius"], s["radius"]))],
+        lambda s: ("radius", s["radius"]),
     ),
     "ellipse": _Shape(
         {"semi_axes": Field(SEMI_AXES), "center": _CENTER},
         "semi_axes",
         lambda s: [(s["center"], tuple(s["semi_axes"]))],
+        lambda s: ("semi_axes", min(s["semi_axes"])),
     ),
     "circles": _Shape(
         {
             "centers": Field(list_of(POINT, "[x, y] points", min_length=1)),
-            "radii": Field(list_of(POSITIVE, "positive numbers", min_length=1)),
+            "radii": Field(list_of(LENGTH, "positive numbers", min_length=1)),
         },
         "radii",
         lambda s: [(c, (r, r)) for c, r in zip(s["centers"], s["radii"])],
+        lambda s: ("radii", min(s["radii"])),
     ),
     "polar": _Shape(
         {
-            "radius": Field(POSITIVE),
+            "radius": Field(LENGTH),
             "center": _CENTER,
             "modes": Field(
                 list_of(
-                    array_of(POSITIVE_INT, number, number, what="[n, a_n, b_n]"),
+                    array_of(MODE, COORDINATE, COORDINATE, what="[n, a_n, b_n]"),
                     "[n, a_n, b_n] modes",
                 )
             ),
         },
         "radius",
         lambda s: [(s["center"], (_polar_reach(s), _polar_reach(s)))],
+        lambda s: ("radius", s["radius"]),
     ),
     "perturbed-ellipse": _Shape(
         {
             "semi_axes": Field(SEMI_AXES),
             "center": _CENTER,
-            "amplitude": Field(number),
-            "mode": Field(POSITIVE_INT),
+            "amplitude": Field(COORDINATE),
+            "mode": Field(MODE),
         },
         "amplitude",
         lambda s: [(s["center"], (max(s["semi_axes"]) + abs(s["amplitude"]),) * 2)],
+        lambda s: ("semi_axes", min(s["semi_axes"])),
     ),
 }
 SHAPES = tuple(SHAPE_TABLE)

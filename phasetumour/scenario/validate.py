@@ -7,7 +7,7 @@ from typing import Any
 
 from ..core.solvers import solvers
 from .convert import describe, scenario_error
-from .schema import _RELATIONS, _TABLES, _TOP, REQUIRED
+from .schema import _RELATIONS, _TABLES, _TOP, MAX_SNAPSHOTS, MAX_STEPS, REQUIRED
 
 
 def _validate_table(section: str, raw: Any, fields: dict) -> dict:
@@ -76,7 +76,34 @@ def _check_paper_solvers(doc: dict) -> None:
                                  f"[{known[name].table}] table")
 
 
-_CHECKS = (_check_order, _check_curvature, _check_circles, _check_paper_solvers)
+def _check_snapshots(doc: dict) -> None:
+    out = doc["output"]
+    count = out["t_end"] / out["snapshot_every"]
+    if not count <= MAX_SNAPSHOTS:
+        raise scenario_error(
+            "output.snapshot_every",
+            f"output.t_end / snapshot_every = {out['t_end']!r} / {out['snapshot_every']!r} "
+            f"= {count:.3g} snapshot times, more than {MAX_SNAPSHOTS:.0e}",
+        )
+
+
+def check_steps(doc: dict, table: str) -> None:
+    """Refuse a fixed step ``doc[table]["dt"]`` that needs more than :data:`MAX_STEPS`
+    steps to ``output.t_end`` (for the solvers' own checks)."""
+    settings = doc.get(table)
+    if settings is None or not isinstance(settings["dt"], float):  # absent, or "auto"
+        return
+    steps = doc["output"]["t_end"] / settings["dt"]
+    if not steps <= MAX_STEPS:
+        raise scenario_error(
+            f"{table}.dt",
+            f"output.t_end / dt = {doc['output']['t_end']!r} / {settings['dt']!r} = "
+            f"{steps:.3g} steps, more than {MAX_STEPS:.0e}",
+        )
+
+
+_CHECKS = (_check_order, _check_curvature, _check_circles, _check_paper_solvers,
+           _check_snapshots)
 
 
 def _tables() -> dict:

@@ -1,0 +1,131 @@
+"""What the fuzzing of ``test_fuzz.py`` found, one plain test per bug: the input, what it
+did (in the comment), and what it does now."""
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import phasetumour.simulation
+from phasetumour.commands.cli import main
+from phasetumour.scenario import ScenarioError, load_scenario, loads_scenario
+
+RUNS = Path(__file__).resolve().parent.parent / "runs"
+RADIAL = RUNS / "radial-a1-b0.1.toml"          # phase field, with a [parametric] table
+MERGING = RUNS / "merging.toml"                # phase field, dt = "auto", two circles
+THIN = RUNS / "thin-ellipse.toml"              # parametric only
+PERTURBED = RUNS / "perturbed-ellipse-a0.1-g0.1.toml"
+# a parametric run of two steps on a coarse grid
+COARSE_PARAMETRIC = ["--set", "parametric.vertices=48", "--set", "parametric.h_bulk=0.1",
+                     "--set", "parametric.dt=0.005", "--t-end", "0.01",
+                     "--set", "output.snapshot_every=0.005", "--quiet"]
+PRECIOUS = b"\x89HDF\r\n\x1a\n" + b"the only copy"
+
+
+@pytest.fixture(autouse=True)
+def _in_tmp(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+
+
+def refused(path, *overrides, t_end=None):
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path, overrides=overrides, t_end=t_end)
+    message = str(info.value)
+    assert len(message.splitlines()) == 1, message
+    return message
+
+
+def cli(capsys, *argv):
+    status = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err, err
+    return status, out, err
+
+
+def refused_by_cli(capsys, *argv):
+    status, out, err = cli(capsys, *argv)
+    assert status == 2, err
+    assert out == "" and err.endswith("\n") and len(err.splitlines()) == 1, err
+    assert err.startswith("phasetumour: error: ")
+    return err
+
+
+@pytest.mark.parametrize("override, expected", [
+    # each of these was accepted, then crashed or hung the run
+    ("output.snapshot_every=1e-300",  # a hang in the snapshot loop
+     "output.snapshot_every: output.t_end / snapshot_every = 0.5 / 1e-300"),
+    ("parametric.dt=1e-300", "parametric.dt: output.t_end / dt = 0.5 / 1e-300"),
+    ("phase_field.dt=1e-300", "phase_field.dt: output.t_end / dt"),
+    # "levels must satisfy 0 <= base 4 <= max 20 <= 15", naming the file
+    ("phase_field.h_fine=1e-5", "phase_field.h_fine: 2 box / h_fine = 6e+05 cells across"),
+    # a ZeroDivisionError, an OverflowError in the shape's foot-point solve
+    ("initial.radius=1e-300", "initial.radius: must be in [1e-100, 1e100]"),
+    ("initial.center=[1e308, 0.0]", "initial.center[0]: must be in [-1e100, 1e100]"),
+    ("phase_field.epsilon=1e200", "phase_field.epsilon: must be in [1e-100, 1e100]"),
+    ("initial.radius=0.01", "initial.radius: 0.01 is below one fine cell"),
+])
+def test_values_that_a_run_could_not_take(override, expected):
+    assert refused(RADIAL, override).startswith(expected)
+
+
+def test_the_limits_are_those_of_the_numerics():
+    # the scenario package may not import the grid or the shapes: tie their limits here
+    from phasetumour.diffuse.settings import MAX_LEVEL
+    from phasetumour.grid.quadtree import build_quadtree
+    from phasetumour.scenario.schema import MAX_MODE
+    from phasetumour.shapes.base import ParametricShape
+
+    def never(x, y, h, level):
+        return np.zeros(np.shape(x), bool)
+
+    assert build_quadtree(1.0, 0, MAX_LEVEL, never).max_level == MAX_LEVEL
+    with pytest.raises(ValueError):
+        build_quadtree(1.0, 0, MAX_LEVEL + 1, never)
+    assert 4 * MAX_MODE == ParametricShape.n_samples
+
+
+def test_t_end_whose_step_count_overflowed(capsys):
+    # t_end / dt = inf: an OverflowError in the time loop
+    err = refused_by_cli(capsys, "run", RADIAL, "--t-end", "1e308")
+    assert "output.t_end / snapshot_every = 1e+308 / 0.1" in err
+
+
+def test_snapshot_times_of_an_adaptive_run():
+    # dt = "auto" made an array of t_end / snapshot_every snapshot times: a MemoryError
+    assert refused(MERGING, "output.snapshot_every=1e-6").startswith("output.snapshot_every")
+
+
+@pytest.mark.parametrize("override, expected", [
+    # a segmentation fault: the grid's shape wrapped past the int64 range
+    ("parametric.h_bulk=1e-90", "parametric.h_bulk: the initial shape (ellipse of "
+                                "semi_axes, center) spans 2 in x or y, 2e+90 cells"),
+    ("initial.semi_axes=[1e100, 0.1]", "parametric.h_bulk: the initial shape"),
+    # an AssertionError: 'a kept cell lies on the edge of its grid'
+    ("initial.center=[1e7, 0.0]", "initial.center: the initial shape (ellipse of "
+                                  "semi_axes, center) reaches 1e+07 from the origin"),
+    # 2**63 wrapped to an empty polygon, 10**400 was 'Maximum allowed size exceeded'
+    ("parametric.vertices=9223372036854775808", "parametric.vertices: must be <= 1000000"),
+    ("parametric.vertices=1" + "0" * 400, "parametric.vertices: must be <= 1000000"),
+    ("initial.semi_axes=[1.0, 0.001]", "initial.semi_axes: 0.001 is below one cut cell"),
+])
+def test_parametric_grids_that_could_not_be_built(override, expected):
+    assert refused(THIN, override).startswith(expected)
+
+
+def test_cut_cells_refuse_a_grid_past_the_int64_range():
+    from parametric.cutcell import validated
+
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    with pytest.raises(ValueError, match="cells of size h = 1e-300"):
+        validated(square, 1e-300)
+
+
+@pytest.mark.parametrize("path, overrides, key", [
+    # an OverflowError converting the mode number to a float
+    (RADIAL, ['initial.shape="polar"', "initial.modes=[[1" + "0" * 400 + ", 0.1, 0.0]]"],
+     "initial.modes[0][0]"),
+    (PERTURBED, ["initial.mode=1" + "0" * 400], "initial.mode"),
+])
+def test_mode_numbers_past_the_float_range(path, overrides, key):
+    assert refused(path, *overrides).startswith(f"{key}: must be <= 1024")
