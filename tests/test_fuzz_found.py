@@ -129,3 +129,29 @@ def test_cut_cells_refuse_a_grid_past_the_int64_range():
 ])
 def test_mode_numbers_past_the_float_range(path, overrides, key):
     assert refused(path, *overrides).startswith(f"{key}: must be <= 1024")
+
+
+# ------------------------------------------------------------- messages naming the key
+
+@pytest.mark.parametrize("path, overrides, expected", [
+    # 'initial.radius: unknown key': the key changed was the shape
+    (RADIAL, ['initial.shape="ellipse"'], "initial.radius: unknown key for shape = 'ellipse'"),
+    (RADIAL, ['initial.shape="polar"'], "initial.modes: missing (shape = 'polar' needs it)"),
+    # 'phase_field: missing table': the key changed was the solver
+    (THIN, ["solver=phase-field"], "phase_field: missing table (solver = 'phase-field' "
+                                   "needs it)"),
+    # blamed the radius for a centre moved out of the box
+    (RADIAL, ["initial.center=[2.0, 0.0]"], "initial.radius: the initial shape (circle of "
+                                            "radius, center) reaches 3.5"),
+])
+def test_the_message_names_the_key_that_was_changed(path, overrides, expected):
+    assert refused(path, *overrides).startswith(expected)
+
+
+def test_unknown_key_with_a_newline_is_one_line():
+    # it was two lines, 'model.a' and 'b: unknown key'
+    text = RADIAL.read_text(encoding="utf-8")
+    text = text.replace("[model]\n", '[model]\n"a\\nb" = 1\n')
+    with pytest.raises(ScenarioError) as info:
+        loads_scenario(text)
+    assert str(info.value) == 'model."a\\nb": unknown key'

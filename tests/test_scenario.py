@@ -198,9 +198,11 @@ def test_bad_toml_syntax(tmp_path):
     [
         (doc_with(phase_field={"foo": 1}), "phase_field.foo: unknown key"),
         (doc_with(top={"colour": "red"}), "colour: unknown key"),
-        (doc_with(initial={"semi_axes": [1, 1]}), "initial.semi_axes: unknown key"),
+        (doc_with(initial={"semi_axes": [1, 1]}),
+         "initial.semi_axes: unknown key for shape = 'circle'"),
         (doc_with(extra={"x": 1}), "extra: unknown table"),
-        (doc_with(initial={"radius": None}), "initial.radius: missing"),
+        (doc_with(initial={"radius": None}),
+         "initial.radius: missing (shape = 'circle' needs it)"),
         (doc_with(top={"name": None}), "name: missing"),
         (doc_with(output={"t_end": None}), "output.t_end: missing"),
         (doc_with(initial={"shape": None}), "initial.shape: missing"),

@@ -155,7 +155,8 @@ def check_fits(doc: dict) -> None:
     if reach + margin > pf["box"]:
         raise scenario_error(
             f"initial.{shape.size_key}",
-            f"the initial shape ({init['shape']}) reaches {reach:.4g} from the origin in x or y, "
+            f"the initial shape ({init['shape']} of {', '.join(shape.fields)}) reaches "
+            f"{reach:.4g} from the origin in x or y, "
             f"more than phase_field.box - pi*epsilon/2 - h_fine = {pf['box'] - margin:.4g} "
             "(the interface band must fit in the box)",
         )

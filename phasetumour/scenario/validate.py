@@ -8,6 +8,7 @@ from typing import Any
 from ..core.solvers import solvers
 from .convert import describe, scenario_error
 from .schema import _RELATIONS, _TABLES, _TOP, MAX_SNAPSHOTS, MAX_STEPS, REQUIRED
+from .writer import _key
 
 
 def _validate_table(section: str, raw: Any, fields: dict) -> dict:
@@ -15,17 +16,22 @@ def _validate_table(section: str, raw: Any, fields: dict) -> dict:
     if not isinstance(raw, dict):
         raise scenario_error(section, f"must be a table, got {describe(raw)}")
     prefix = f"{section}." if section else ""
+    # the keys of [initial] are those of its shape: say which shape
+    shape = raw.get("shape") if section == "initial" else None
     # unknown keys first: a misspelt key is more useful to hear about than 'missing'
     for key, value in raw.items():
         if key not in fields:
             kind = "table" if isinstance(value, dict) else "key"
-            raise scenario_error(prefix + key, f"unknown {kind}")
+            where = f" for shape = {shape!r}" if shape else ""
+            # quoted as in TOML when not bare, so that a key with a newline stays one line
+            raise scenario_error(prefix + _key(key), f"unknown {kind}{where}")
     clean: dict = {}
     for key, field in fields.items():
         if key in raw:
             value = raw[key]
         elif field.default is REQUIRED:
-            raise scenario_error(prefix + key, "missing")
+            needs = f" (shape = {shape!r} needs it)" if shape else ""
+            raise scenario_error(prefix + key, f"missing{needs}")
         elif callable(field.default):
             value = field.default(clean)
         else:
@@ -120,13 +126,17 @@ def _validate(doc: dict) -> dict:
     top = {k: v for k, v in doc.items() if k not in tables}
     clean = _validate_table("", top, _TOP)
     known = solvers()
-    optional = {s.table for s in known.values()} - {known[clean["solver"]].table}
+    tables_of = {s.table for s in known.values()}  # the solvers' tables
+    optional = tables_of - {known[clean["solver"]].table}
     for section, spec in tables.items():
         if section not in doc:
             if section in optional:
                 clean[section] = None
                 continue
-            raise scenario_error(section, "missing table")
+            needs = ""
+            if section in tables_of:
+                needs = f" (solver = {clean['solver']!r} needs it)"
+            raise scenario_error(section, f"missing table{needs}")
         raw = doc[section]
         if not isinstance(raw, dict):
             raise scenario_error(section, f"must be a table, got {describe(raw)}")
