@@ -51,6 +51,19 @@ def refused_by_cli(capsys, *argv):
     return err
 
 
+# ------------------------------------------------------------------- scenario values
+
+def test_override_that_is_not_utf8(tmp_path, capsys):
+    # a byte that is not UTF-8 on the command line ('\xff' arrives as '\udcff') was a
+    # traceback from h5py, after the existing run file had been truncated
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "radial-a1-b0.1.h5").write_bytes(PRECIOUS)
+    err = refused_by_cli(capsys, "run", RADIAL, "--out", out, "--set", "description=\udcff")
+    assert "override 'description=\\udcff': not UTF-8 text" in err
+    assert (out / "radial-a1-b0.1.h5").read_bytes() == PRECIOUS
+
+
 @pytest.mark.parametrize("override, expected", [
     # each of these was accepted, then crashed or hung the run
     ("output.snapshot_every=1e-300",  # a hang in the snapshot loop

@@ -44,6 +44,12 @@ def _apply(doc: dict, overrides: Iterable[str], t_end: float | None) -> None:
             raise ScenarioError(f"override {item!r}: must be a string section.key=value")
         key, sep, text = item.partition("=")
         origin = f"override {item.strip()!r}"
+        try:
+            # bytes that are not UTF-8 on a command line arrive as lone surrogates, which
+            # no run file can store (h5py failed after truncating the file)
+            item.encode("utf-8")
+        except UnicodeEncodeError:
+            raise ScenarioError(f"{origin}: not UTF-8 text") from None
         if not sep:
             raise ScenarioError(f"{origin}: expected section.key=value or name=value")
         _assign(doc, key.strip(), _parse_value(text.strip()), origin)
