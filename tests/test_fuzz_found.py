@@ -168,3 +168,40 @@ def test_unknown_key_with_a_newline_is_one_line():
     with pytest.raises(ScenarioError) as info:
         loads_scenario(text)
     assert str(info.value) == 'model."a\\nb": unknown key'
+
+
+def test_one_step_far_past_t_end(tmp_path, capsys):
+    # a step of 1e8 (allowed: beta = 1e-12 puts the bound epsilon^2/b at 2e10) for a
+    # t_end of 0.004 hung counting the snapshot times up to t = 1e8, one by one
+    coarse = ["phase_field.h_fine=0.05", "phase_field.epsilon=0.15",
+              "phase_field.h_interior=0.1", "phase_field.h_coarse=0.4"]
+    status, out, err = cli(capsys, "run", RADIAL, "--out", tmp_path, "--quiet",
+                           "--set", "model.beta=1e-12", "--set", "phase_field.dt=1e8",
+                           "--t-end", "0.004", "--set", "output.snapshot_every=0.002",
+                           *(a for c in coarse for a in ("--set", c)))
+    assert status == 0, err
+    assert "done at t = 1e+08 after 1 steps" in out
+
+
+@pytest.mark.parametrize("dt, every", [(0.002, 0.01), (0.003, 0.01), (0.002, 0.004),
+                                       (0.1, 0.03), (1e-3, 1e-3), (0.7, 0.1)])
+def test_snapshot_times_are_those_counting_gave(dt, every):
+    from types import SimpleNamespace
+
+    from phasetumour.core.trackers import SnapshotTracker
+
+    written = []
+    writer = SimpleNamespace(write_snapshot=lambda t, arrays: written.append(t))
+    stepper = SimpleNamespace(dt=dt, snapshot=lambda state: {})
+    tracker = SnapshotTracker(writer, stepper, every)
+    state = SimpleNamespace(t=0.0, step=0)
+    tracker.start(state, None)
+    expected, next_index = [0.0], 1
+    for step in range(1, 200):
+        state.t, state.step = step * dt, step
+        tracker.step(state)
+        if state.t >= next_index * every - 0.5 * dt:  # what the tracker did before
+            expected.append(state.t)
+            while next_index * every - 0.5 * dt <= state.t:
+                next_index += 1
+    assert written == expected

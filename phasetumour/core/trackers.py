@@ -1,5 +1,6 @@
 """Trackers: what the time loop reports to. Output and progress live here, not in the loop."""
 
+import math
 import sys
 import time
 
@@ -78,8 +79,15 @@ class SnapshotTracker:
             slack = 0.5 * self.stepper.dt
         if state.t >= self.next_index * self.every - slack:
             self._write(state)
-            while self.next_index * self.every - slack <= state.t:
-                self.next_index += 1
+            # The next snapshot time after t, by division: counting up to it hung when one
+            # step went far past t_end (dt = 1e8 for t_end = 0.004, allowed for a tiny
+            # beta). Round-off moves the quotient by one at most.
+            n = max(self.next_index + 1, math.floor((state.t + slack) / self.every))
+            for _ in range(3):
+                if n * self.every - slack > state.t:
+                    break
+                n += 1
+            self.next_index = n
 
     def finish(self, state, reason):
         try:
