@@ -69,6 +69,8 @@ from functools import lru_cache
 import numpy as np
 import scipy.sparse as sp
 
+from phasetumour.core.errors import SimulationError
+
 from . import multigrid as mg
 from .curve import vertex_normals
 from .cutcell import CutCells, cut_cells
@@ -226,7 +228,10 @@ def _solve_box(multigrid, rhs, box, tol, maxiter, guess=None):
         u[box] = guess
     iterations, residual = multigrid.cg(rhs, u, tol, maxiter)
     if not residual <= tol:
-        raise RuntimeError(f"bulk CG did not reach rtol={tol} in {maxiter} iterations")
+        # a SimulationError, as the phase field's: the command line reports one met
+        # before the run starts as a refused scenario (a RuntimeError was a traceback)
+        raise SimulationError(f"bulk CG did not reach rtol={tol} in {maxiter} iterations "
+                              f"(residual {residual:.3g})")
     return u[box], iterations
 
 

@@ -27,6 +27,7 @@ from phasetumour.core.errors import SimulationError
 from phasetumour.core.model import mass_balance_rhs
 
 from . import bulk, curve, front, spacing
+from .settings import MAX_VERTICES
 
 
 #: Parts of a step whose wall time :attr:`ParametricStepper.timings` accumulates: the four
@@ -100,10 +101,17 @@ class ParametricStepper:
                                          m.beta, m.gamma)
         self.timings["front"] += time.perf_counter() - start
         start = time.perf_counter()
+        t = (state.step + 1) * self.dt
+        # A front far faster than dt can follow (Q = 1e9) is respaced into hundreds of
+        # millions of vertices: a MemoryError, where the run should stop cleanly.
+        needed = curve.perimeter(X_new) / self.target
+        if not needed <= MAX_VERTICES:
+            raise SimulationError(
+                f"the front moved too far in one step at t = {t:g}: it would need "
+                f"{needed:.3g} vertices, more than {MAX_VERTICES}; reduce parametric.dt")
         X_new, (kappa,) = spacing.respace(X_new, self.target, values=(kappa,))
         crossed = curve.self_intersects(X_new)
         self.timings["spacing"] += time.perf_counter() - start
-        t = (state.step + 1) * self.dt
         if crossed:
             raise SimulationError(
                 f"the front would cross itself at t = {t:g}; a polygon cannot follow a "

@@ -205,3 +205,23 @@ def test_snapshot_times_are_those_counting_gave(dt, every):
             while next_index * every - 0.5 * dt <= state.t:
                 next_index += 1
     assert written == expected
+
+
+def test_parametric_front_too_fast_for_its_step(tmp_path, capsys):
+    # Q = 1e9: respaced into 7.7e8 vertices, a MemoryError traceback in the first step
+    status, out, err = cli(capsys, "run", PERTURBED, "--out", tmp_path, "--set", "model.Q=1e9",
+                           *COARSE_PARAMETRIC)
+    assert status == 1
+    assert err.splitlines()[-1].startswith("phasetumour: error: the front moved too far in "
+                                           "one step at t = 0.005")
+    assert main(["show", str(tmp_path / "perturbed-ellipse-a0.1-g0.1.h5")]) == 0
+
+
+def test_bulk_solve_that_fails_before_the_run(tmp_path, capsys):
+    # the cut-cell CG's RuntimeError at t = 0 was a traceback (the phase field's is a
+    # SimulationError, a refused scenario)
+    err = refused_by_cli(capsys, "run", PERTURBED, "--out", tmp_path,
+                         "--set", "model.Q=1.7976931348623157e308",
+                         *COARSE_PARAMETRIC)
+    assert "bulk CG did not reach" in err and str(PERTURBED) in err
+    assert not tmp_path.joinpath("perturbed-ellipse-a0.1-g0.1.h5").exists()
