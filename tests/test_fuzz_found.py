@@ -170,6 +170,25 @@ def test_unknown_key_with_a_newline_is_one_line():
     assert str(info.value) == 'model."a\\nb": unknown key'
 
 
+# ------------------------------------------------------------------- the command line
+
+@pytest.mark.parametrize("argv, needle", [
+    # a ScenarioError traceback
+    (["bench", "--t-end", "inf"], "bench: --t-end must be positive and finite, got inf"),
+    # an OverflowError traceback (t_end / dt = inf)
+    (["bench", "--t-end", "1e308"], "bench: output.snapshot_every"),
+    (["bench", "--solver", "parametric", "--t-end", "1e308"], "bench: output.snapshot_every"),
+    # an OverflowError traceback from epsilon ** 2
+    (["converge", RADIAL, "--epsilon", "1e200"], "phase_field.epsilon: must be in"),
+    # nan passed the checks and was then refused under phase_field's keys
+    (["converge", RADIAL, "--epsilon", "nan"], "--epsilon: give distinct positive finite"),
+    (["converge", RADIAL, "--epsilon", "0.1", "--h-per-epsilon", "nan"],
+     "--h-per-epsilon: must be > 0 and finite, got nan"),
+])
+def test_bench_and_converge_arguments(capsys, argv, needle):
+    assert needle in refused_by_cli(capsys, *argv)
+
+
 def test_one_step_far_past_t_end(tmp_path, capsys):
     # a step of 1e8 (allowed: beta = 1e-12 puts the bound epsilon^2/b at 2e10) for a
     # t_end of 0.004 hung counting the snapshot times up to t = 1e8, one by one

@@ -7,6 +7,7 @@ its file; Ctrl-C exits with 130 after writing a final snapshot.
 """
 
 import argparse
+import math
 import os
 import sys
 from pathlib import Path
@@ -131,10 +132,13 @@ def cmd_converge(args):
     from ..core.errors import SimulationError
     from ..scenario import ScenarioError
 
-    if any(e <= 0 for e in args.epsilon) or len(set(args.epsilon)) != len(args.epsilon):
-        raise UserError("--epsilon: give distinct positive values")
-    if args.h_per_epsilon <= 0:
-        raise UserError(f"--h-per-epsilon: must be > 0, got {args.h_per_epsilon}")
+    # written so that nan fails them too
+    if (not all(0 < e < math.inf for e in args.epsilon)
+            or len(set(args.epsilon)) != len(args.epsilon)):
+        raise UserError("--epsilon: give distinct positive finite values")
+    if not 0 < args.h_per_epsilon < math.inf:
+        raise UserError(f"--h-per-epsilon: must be > 0 and finite, "
+                        f"got {args.h_per_epsilon}")
     couplings = ("paper", "consistent") if args.coupling == "both" else (args.coupling,)
     try:
         base, table, label = study(args.file, sorted(args.epsilon, reverse=True),
@@ -151,9 +155,10 @@ def cmd_converge(args):
 
 
 def cmd_bench(args):
-    if args.t_end is not None and not args.t_end > 0:
-        raise UserError(f"bench: --t-end must be positive, got {args.t_end:g}")
+    if args.t_end is not None and not 0 < args.t_end < math.inf:
+        raise UserError(f"bench: --t-end must be positive and finite, got {args.t_end:g}")
     from ..core.errors import SimulationError
+    from ..scenario import ScenarioError
 
     solver = get(args.solver)
     options = {"json_output": args.json, "t_end": args.t_end, "quiet": args.quiet}
@@ -167,6 +172,8 @@ def cmd_bench(args):
         options["plot_path"] = args.plot
     try:
         return solver.run_bench(**options)
+    except ScenarioError as exc:  # a --t-end its scenarios refuse (too many steps)
+        raise UserError(f"bench: {exc}") from None
     except SimulationError as exc:
         print(f"phasetumour: bench: {exc}", file=sys.stderr)
         return 1

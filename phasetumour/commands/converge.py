@@ -25,7 +25,9 @@ def settings(scenario, epsilon, h_per_epsilon):
     if pf.dt == "auto":
         dt = "auto"
     else:
-        dt = repr(min(pf.dt, 0.5 * epsilon**2 / Model(**scenario.model).b))
+        # epsilon**2 raises OverflowError for a huge epsilon, the product is inf: the
+        # loader then refuses the scenario with a message naming the key
+        dt = repr(min(pf.dt, 0.5 * epsilon * epsilon / Model(**scenario.model).b))
     return [f"phase_field.epsilon={epsilon!r}", f"phase_field.h_fine={h!r}",
             f"phase_field.h_interior={max(pf.h_interior, h)!r}",
             f"phase_field.h_coarse={max(pf.h_coarse, h)!r}",
