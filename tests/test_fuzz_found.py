@@ -244,3 +244,19 @@ def test_bulk_solve_that_fails_before_the_run(tmp_path, capsys):
                          *COARSE_PARAMETRIC)
     assert "bulk CG did not reach" in err and str(PERTURBED) in err
     assert not tmp_path.joinpath("perturbed-ellipse-a0.1-g0.1.h5").exists()
+
+
+def test_warnings_of_a_refused_preparation_are_not_shown(capsys, monkeypatch):
+    # a huge h_bulk gave numpy's RuntimeWarning (two lines) above the one-line refusal
+    def prepare(scenario):
+        warnings.warn("invalid value encountered in divide", RuntimeWarning)
+        raise ValueError("the polygon meets no cell of size h = 4e+16 with positive area")
+
+    shown = []
+    monkeypatch.setattr(phasetumour.simulation, "prepare", prepare)
+    with warnings.catch_warnings():  # as outside pytest, which records warnings itself
+        warnings.simplefilter("always")
+        monkeypatch.setattr(warnings, "showwarning", lambda *args, **kw: shown.append(args))
+        err = refused_by_cli(capsys, "run", RADIAL)
+    assert "meets no cell" in err
+    assert shown == []

@@ -10,6 +10,7 @@ import argparse
 import math
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +40,6 @@ def _output_path(directory, name):
 
 def cmd_run(args):
     from ..scenario import ScenarioError, load_scenario
-    from ..core.errors import SimulationError
     from ..core.runfile import read_history
     from ..simulation import execute, prepare
 
@@ -48,10 +48,7 @@ def cmd_run(args):
         scenario = load_scenario(args.file, overrides=overrides, t_end=args.t_end)
     except ScenarioError as exc:
         raise UserError(str(exc)) from None
-    try:
-        job = prepare(scenario)
-    except (ValueError, SimulationError) as exc:
-        raise UserError(f"{args.file}: {exc}") from None
+    job = _prepare(prepare, scenario, args.file)
     path = _output_path(args.out, scenario.name)
     try:
         state, reason = execute(job, path, quiet=args.quiet)
@@ -69,6 +66,21 @@ def cmd_run(args):
         print(f"phasetumour: {reason}", file=sys.stderr)
         return 1
     return 0
+
+
+def _prepare(prepare, scenario, file):
+    """``prepare(scenario)``, or a :class:`UserError` naming the file. Numerical warnings
+    met on the way are shown only when it succeeds: a refusal is one line, and says why."""
+    from ..core.errors import SimulationError
+
+    with warnings.catch_warnings(record=True) as caught:
+        try:
+            job = prepare(scenario)
+        except (ValueError, SimulationError) as exc:
+            raise UserError(f"{file}: {exc}") from None
+    for w in caught:
+        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return job
 
 
 def cmd_list(args):
