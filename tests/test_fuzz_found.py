@@ -260,3 +260,19 @@ def test_warnings_of_a_refused_preparation_are_not_shown(capsys, monkeypatch):
         err = refused_by_cli(capsys, "run", RADIAL)
     assert "meets no cell" in err
     assert shown == []
+
+
+def test_a_damaged_run_file_is_replaced_not_called_in_use(tmp_path, capsys):
+    # HDF5 says 'bad superblock' of a damaged file, which has 'lock' in it: the run was
+    # refused as if another process were writing the file
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "radial-a1-b0.1.h5").write_bytes(PRECIOUS)
+    status, stdout, err = cli(capsys, "run", RADIAL, "--out", out, "--t-end", "0.002",
+                              "--set", "phase_field.h_fine=0.05",
+                              "--set", "phase_field.epsilon=0.15",
+                              "--set", "phase_field.h_interior=0.1",
+                              "--set", "phase_field.h_coarse=0.4",
+                              "--set", "phase_field.dt=0.002", "--quiet")
+    assert status == 0, err
+    assert main(["show", str(out / "radial-a1-b0.1.h5")]) == 0

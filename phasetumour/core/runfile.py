@@ -18,7 +18,8 @@ from .errors import UserError
 
 
 def _locked(exc):
-    return isinstance(exc, OSError) and "lock" in str(exc)
+    # HDF5's own words; "lock" alone is in "bad superblock", which a damaged file gives
+    return isinstance(exc, OSError) and "unable to lock file" in str(exc)
 
 
 def unreadable(exc):
