@@ -35,7 +35,8 @@ def prepare(scenario):
 
 
 def execute(job, path, quiet=False):
-    """Run ``job`` to its end time writing ``path``; returns the final state and why it ended."""
+    """Run ``job`` to its end time writing ``path``; returns the final state and why it
+    ended (:func:`phasetumour.core.timeloop.run`)."""
     scenario, stepper = job.scenario, job.stepper
     writer = RunWriter(path, scenario.text, scenario.solver)
     trackers = [HistoryTracker(writer, stepper),
@@ -46,5 +47,8 @@ def execute(job, path, quiet=False):
     if getattr(stepper, "adaptive", False):
         # an adaptive stepper ends a step at each snapshot time
         stops = out.snapshot_every * np.arange(1, int(out.t_end / out.snapshot_every) + 1)
-    return run(stepper, out.t_end, trackers, state=job.state, stops=stops)
+    state, reason = run(stepper, out.t_end, trackers, state=job.state, stops=stops)
+    if writer.error is not None and not reason.startswith("write failed"):
+        reason = f"write failed: {writer.error}"  # at the last snapshot or on closing
+    return state, reason
 

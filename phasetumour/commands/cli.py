@@ -52,13 +52,18 @@ def cmd_run(args):
     path = _output_path(args.out, scenario.name)
     try:
         state, reason = execute(job, path, quiet=args.quiet)
-    except OSError as exc:
-        raise UserError(f"{path}: cannot write ({exc})") from None
+    except OSError as exc:  # the file could not be opened: the run did not start
+        raise UserError(f"--out {args.out}: cannot write {path} ({exc})") from None
     last = job.stepper.diagnostics(state)
     # the size of the discretisation, in whatever the solver counts
     size = "".join(f"{int(last[key])} {key}, " for key in ("cells", "vertices") if key in last)
     print(f"{path}: {reason} at t = {state.t:g} after {state.step} steps, {size}"
           f"radius {last['radius']:.6g}")
+    if reason.startswith("write failed"):
+        print(f"phasetumour: error: {reason.removeprefix('write failed: ')}; the run "
+              f"stopped at t = {state.t:g}, and the file keeps what was written before",
+              file=sys.stderr)
+        return 1
     _warn(scenario, read_history(path))
     if reason == "interrupted":
         return 130

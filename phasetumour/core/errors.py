@@ -6,6 +6,12 @@ class SimulationError(RuntimeError):
     itself, or a solver did not converge. The time loop ends the run cleanly on it."""
 
 
+class OutputError(RuntimeError):
+    """A run file could not be written (a full disk): the time loop ends the run on it
+    as on a :class:`SimulationError`, with the reason ``"write failed: ..."``, and the
+    file keeps what was written before."""
+
+
 class UserError(Exception):
     """Something the user can fix (a file, a key, a value); the command line reports it
     as one line and exits with status 2."""

@@ -6,6 +6,9 @@ end ``ended`` (why the run stopped) and ``wall_seconds``; group
 each with attribute ``t`` and 1-D datasets of cell (or vertex) values.
 """
 
+import contextlib
+import os
+import shutil
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -14,7 +17,12 @@ import h5py
 import numpy as np
 
 from .. import __version__
-from .errors import UserError
+from .errors import OutputError, UserError
+
+#: Bytes kept free on the disk of a run file, beyond the raw size of what is written
+#: next: HDF5 that meets a full disk part way through a write left itself unable to
+#: flush (a segmentation fault, on a full tmpfs), so the writer stops before.
+RESERVE = 1 << 20
 
 
 def _locked(exc):
@@ -45,20 +53,50 @@ def _refuse_if_in_use(path):
 
 
 class RunWriter:
-    """Write one run file, flushing the history at most every ``flush_seconds``."""
+    """Write one run file, flushing the history at most every ``flush_seconds``.
+
+    A write that fails (a full disk: less than :data:`RESERVE` bytes free beyond what
+    is written next, or an ``OSError`` of HDF5) raises :class:`OutputError` and leaves
+    the file as the last flush wrote it: a snapshot written in part is removed, history
+    columns keep their common length. The writer then writes nothing more, and
+    :meth:`close` records ``ended = "write failed: ..."`` if it can; ``error`` holds
+    the message.
+    """
 
     def __init__(self, path, scenario_text, solver, flush_seconds=1.0):
         self.path = str(path)
+        self.error = None
         _refuse_if_in_use(self.path)
+        # before "w" truncates what may be a finished run file
+        free = _free_bytes(self.path)
+        if free < RESERVE:
+            raise UserError(f"{self.path}: no space left on its disk ({free} bytes free); "
+                            "choose another --out")
         self.file = h5py.File(self.path, "w")
-        self.file.attrs["scenario"] = scenario_text
-        self.file.attrs["solver"] = solver
-        self.file.attrs["version"] = __version__
-        self.history = self.file.create_group("history")
-        self.snapshots = self.file.create_group("snapshots")
+        try:
+            self.file.attrs["scenario"] = scenario_text
+            self.file.attrs["solver"] = solver
+            self.file.attrs["version"] = __version__
+            self.history = self.file.create_group("history")
+            self.snapshots = self.file.create_group("snapshots")
+        except BaseException:
+            self.file.close()
+            raise
         self.flush_seconds = flush_seconds
         self._rows = []
         self._last_flush = self._opened = time.monotonic()
+
+    def _fail(self, why):
+        """Record the first failure and return the :class:`OutputError` to raise."""
+        if self.error is None:
+            self.error = f"cannot write {self.path}: {why}"
+        return OutputError(self.error)
+
+    def _reserve(self, nbytes):
+        free = _free_bytes(self.path)
+        if free < nbytes + RESERVE:
+            raise self._fail(f"no space left on its disk ({free} bytes free, the next "
+                             f"write needs about {nbytes + RESERVE})")
 
     def append_history(self, row):
         """Add one row (a mapping of names to floats). Rows are buffered and written in
@@ -70,40 +108,93 @@ class RunWriter:
     def _write_rows(self):
         if not self._rows:
             return
-        for key in self._rows[0]:
-            if key not in self.history:
-                self.history.create_dataset(key, shape=(0,), maxshape=(None,),
-                                            dtype="f8", chunks=(1024,))
-            ds = self.history[key]
-            start = ds.shape[0]
-            ds.resize((start + len(self._rows),))
-            ds[start:] = [row[key] for row in self._rows]
+        self._reserve(8 * len(self._rows) * len(self._rows[0]))
+        lengths = {}
+        try:
+            for key in self._rows[0]:
+                if key not in self.history:
+                    self.history.create_dataset(key, shape=(0,), maxshape=(None,),
+                                                dtype="f8", chunks=(1024,))
+                ds = self.history[key]
+                start = lengths[key] = ds.shape[0]
+                ds.resize((start + len(self._rows),))
+                ds[start:] = [row[key] for row in self._rows]
+        except (OSError, RuntimeError) as exc:
+            for key, start in lengths.items():  # every column as long as before
+                with _quietly():
+                    self.history[key].resize((start,))
+            raise self._fail(_why(exc)) from None
         self._rows = []
 
     def write_snapshot(self, t, arrays):
         """Store the arrays of one snapshot at time ``t``; returns its index."""
+        if self.error is not None:
+            raise OutputError(self.error)
+        arrays = {key: np.asarray(value) for key, value in arrays.items()}
+        self._reserve(sum(a.nbytes for a in arrays.values()))
         index = len(self.snapshots)
-        group = self.snapshots.create_group(f"{index:06d}")
-        group.attrs["t"] = float(t)
-        for key, value in arrays.items():
-            group.create_dataset(key, data=np.asarray(value), compression="gzip",
-                                 compression_opts=1, shuffle=True)
+        name = f"{index:06d}"
+        try:
+            group = self.snapshots.create_group(name)
+            group.attrs["t"] = float(t)
+            for key, value in arrays.items():
+                group.create_dataset(key, data=value, compression="gzip",
+                                     compression_opts=1, shuffle=True)
+        except (OSError, RuntimeError) as exc:
+            with _quietly():  # no snapshot in part
+                del self.snapshots[name]
+            raise self._fail(_why(exc)) from None
         self.flush()
         return index
 
     def flush(self):
+        if self.error is not None:
+            raise OutputError(self.error)
         self._write_rows()
-        self.file.flush()
+        try:
+            self.file.flush()
+        except (OSError, RuntimeError) as exc:
+            raise self._fail(_why(exc)) from None
         self._last_flush = time.monotonic()
 
     def close(self, **attrs):
         """Record final attributes (such as how the run ended) and the wall time since
-        the file was opened (``wall_seconds``), and close."""
-        self._write_rows()
+        the file was opened (``wall_seconds``), and close. Never raises for a failed
+        write: after one (here or before), ``ended`` says ``"write failed: ..."`` if it
+        can still be written and :attr:`error` holds the message."""
         attrs.setdefault("wall_seconds", time.monotonic() - self._opened)
-        for key, value in attrs.items():
-            self.file.attrs[key] = value
-        self.file.close()
+        try:
+            if self.error is None:
+                self._write_rows()
+        except OutputError:
+            pass
+        if self.error is not None:
+            attrs["ended"] = f"write failed: {self.error}"
+        try:
+            for key, value in attrs.items():
+                self.file.attrs[key] = value
+        except (OSError, RuntimeError) as exc:
+            self._fail(_why(exc))
+        try:
+            self.file.close()
+        except (OSError, RuntimeError) as exc:
+            self._fail(_why(exc))
+
+
+def _free_bytes(path):
+    """Bytes free to this user on the disk that holds ``path`` (a file to be)."""
+    return shutil.disk_usage(os.path.dirname(os.path.abspath(path))).free
+
+
+def _why(exc):
+    """One line for a failed write: the system's reason if it gave one (HDF5's messages
+    span lines)."""
+    return " ".join(str(getattr(exc, "strerror", None) or exc).split())
+
+
+def _quietly():
+    # best effort: the undo of a failed write may fail too, and must not hide it
+    return contextlib.suppress(OSError, RuntimeError, KeyError)
 
 
 def read_history(path):

@@ -8,6 +8,8 @@ whatever ended the loop: the end time, Ctrl-C or a solver error.
 import bisect
 import math
 
+from .errors import OutputError
+
 
 def step_count(t_end, dt):
     """Number of fixed steps of size ``dt`` that reach ``t_end`` (rounding to the nearest
@@ -28,8 +30,10 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
     -------
     state : the final state
     reason : str
-        ``"done"``, ``"interrupted"`` (Ctrl-C) or ``"error: <message>"`` (a
-        ``RuntimeError``, such as :class:`~phasetumour.core.errors.SimulationError`).
+        ``"done"``, ``"interrupted"`` (Ctrl-C), ``"write failed: <message>"`` (an
+        :class:`~phasetumour.core.errors.OutputError` of a tracker: a full disk) or
+        ``"error: <message>"`` (another ``RuntimeError``, such as
+        :class:`~phasetumour.core.errors.SimulationError`).
 
     Any other exception is a bug: the trackers still finish (with the reason
     ``"crashed: <type>: <message>"``, so a run file says so) and the exception propagates.
@@ -52,6 +56,8 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
                 tracker.step(state)
     except KeyboardInterrupt:
         reason = "interrupted"
+    except OutputError as exc:  # not "error:", which says the solver stopped the run
+        reason = f"write failed: {exc}"
     except RuntimeError as exc:
         reason = f"error: {exc}"
     except Exception as exc:

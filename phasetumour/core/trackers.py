@@ -7,6 +7,8 @@ import time
 import numpy as np
 from tqdm import tqdm
 
+from .errors import OutputError
+
 
 class _History:
     r"""Rows of the stepper's diagnostics, one per step, with the mass-balance residual
@@ -91,8 +93,10 @@ class SnapshotTracker:
 
     def finish(self, state, reason):
         try:
-            if state.step != self.last_step:
+            if state.step != self.last_step and self.writer.error is None:
                 self._write(state)
+        except OutputError:
+            pass  # the writer keeps the message, and close records it
         finally:
             self.writer.close(ended=reason)
 
