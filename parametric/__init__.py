@@ -8,6 +8,7 @@ registers the solver as ``"parametric"``.
 """
 
 from phasetumour.core.solvers import Solver, register
+from phasetumour.core.xdmf import Cells, Polygon
 
 from . import settings
 
@@ -22,4 +23,6 @@ register(Solver(
     checks=(settings.check_grid, settings.check_step_count),
     drawn=("u",),
     colour="tab:red",
+    meshes=(Polygon("front", data=("u_vertices", "kappa")),
+            Cells("bulk", data=("u", "fraction"))),
 ))

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from phasetumour.core.errors import SimulationError
+from phasetumour.core.guard import require_finite
 from phasetumour.core.model import mass_balance_rhs
 
 from . import bulk, curve, front, spacing
@@ -100,6 +101,7 @@ class ParametricStepper:
             kappa = front.step_curvature(state.X, X_new, state.u, m.alpha, m.b, self.dt,
                                          m.beta, m.gamma)
         self.timings["front"] += time.perf_counter() - start
+        require_finite(X=X_new, kappa=kappa)  # before the spacing control meets a NaN
         start = time.perf_counter()
         t = (state.step + 1) * self.dt
         # A front far faster than dt can follow (Q = 1e9) is respaced into hundreds of
@@ -122,6 +124,7 @@ class ParametricStepper:
                 f"the tissue has shrunk to area {area:.3g} at t = {t:g}, fewer than "
                 f"{MIN_CELLS} cells of the bulk grid (h_bulk = {self.config.h_bulk:g})")
         solution = self._solve(X_new, kappa, start=state.solution)
+        require_finite(u=solution.vertex_u)
         state.t, state.step, state.X, state.kappa = t, state.step + 1, X_new, kappa
         state.u, state.solution = solution.vertex_u, solution
 
@@ -136,6 +139,20 @@ class ParametricStepper:
                 "mass_rhs": mass_balance_rhs(area, perimeter, self.model, curvature),
                 "vertices": float(len(state.X)),
                 "pressure_iterations": float(self.last["pressure_iterations"])}
+
+    def checkpoint(self, state):
+        """What a continuation needs besides :meth:`snapshot` (arrays, attributes): the
+        finite-volume values the next solve starts from, and the spacing target."""
+        return {"u_fv": state.solution.u_fv}, {"target": self.target}
+
+    def restore(self, t, step, arrays, resume_arrays, resume_attrs):
+        """The state of a :meth:`snapshot` with its :meth:`checkpoint`; the bulk
+        geometry is rebuilt from the polygon, as the solve made it."""
+        X = np.array(arrays["X"], dtype=np.float64)
+        self.target = float(resume_attrs["target"])
+        solution = bulk.warm_start(X, self.config.h_bulk, resume_arrays["u_fv"])
+        return FrontState(float(t), int(step), X, np.array(arrays["kappa"], dtype=np.float64),
+                          np.array(arrays["u_vertices"], dtype=np.float64), solution)
 
     def snapshot(self, state):
         """Vertices ``X`` (N, 2), ``u_vertices``, ``kappa`` and the bulk cells."""

@@ -8,8 +8,9 @@ Whatever it is, the command exits with status 2 and one line on stderr naming th
 (or the file, or the argument), with no traceback and no file written; an existing run
 file is left as it was; or the input is accepted.
 
-Mostly nothing is simulated: the function that would start the work (``prepare`` of a
-run, and that of ``bench``, ``converge`` and ``paper``) is replaced by one that raises
+Mostly nothing is simulated: the function that would start the work (``prepare`` or
+``resume`` of a run, and that of ``bench``, ``converge``, ``paper`` and ``sweep``, which
+also connects to no Dask scheduler) is replaced by one that raises
 :class:`Accepted`. ``test_accepted_scenarios_prepare_and_run`` mutates coarse versions
 of the scenarios, builds the stepper of those that are cheap to build and runs those of
 at most two steps: a run that started ends (0) or is stopped by its solver (1), and
@@ -211,11 +212,15 @@ def nothing_runs():
     """Replace the start of every command's work by :class:`Accepted`."""
     import phasetumour.commands.converge as converge
     import phasetumour.commands.paper as paper
+    import phasetumour.commands.sweep as sweep
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(phasetumour.simulation, "prepare", _accept)
+        mp.setattr(phasetumour.simulation, "resume", _accept)
         mp.setattr(converge, "prepare", _accept)
         mp.setattr(paper, "main", _accept)
+        mp.setattr(sweep, "connect", _accept)  # a Dask scheduler at a random address
+        mp.setattr(sweep, "_sweep", _accept)
         mp.setattr(Solver, "run_bench", _accept)
         yield
 
@@ -322,34 +327,41 @@ def test_mutated_scenario_files(case):
         check_stored_text(call.accepted.args[0])
 
 
+def arg_text(max_size):
+    # a command line holds no NUL: its arguments are C strings
+    return st.text(st.characters(exclude_characters="\x00"), max_size=max_size)
+
+
 # every key of the shipped files, with a value it has in one of them
 KEYS = {f"{t}.{k}" if t else k: doc[k] if t is None else doc[t][k]
         for doc in DOCS.values() for t, k in key_paths(doc)
         if not (t is None and isinstance(doc[k], dict))}
-override_keys = st.sampled_from(sorted(KEYS)) | st.text(max_size=10) | st.sampled_from(
+override_keys = st.sampled_from(sorted(KEYS)) | arg_text(max_size=10) | st.sampled_from(
     ["a.b.c", "", ".x", "model.", "model", "initial.shape", "solver", "name"])
 # what a command line's bytes that are not UTF-8 become in Python: lone surrogates
 not_utf8 = st.text(st.characters(min_codepoint=0xDC80, max_codepoint=0xDCFF)
                    | st.sampled_from("ab é"), min_size=1, max_size=4)
-override_values = (values.map(toml_value) | st.text(max_size=12) | not_utf8 | st.sampled_from(
-    ["nan", "inf", "-inf", "1e999", "10" * 200, "1979-05-27", "[1, 2]", "{a = 1}", "'x'",
-     '"unterminated', "é", "\udcff", "[[1, 0.1, 0.0]]", "ellipse", "parametric"]))
+override_values = (values.map(toml_value) | arg_text(max_size=12) | not_utf8
+                   | st.sampled_from(["nan", "inf", "-inf", "1e999", "10" * 200, "1979-05-27",
+                                      "[1, 2]", "{a = 1}", "'x'", '"unterminated', "é",
+                                      "\udcff", "[[1, 0.1, 0.0]]", "ellipse", "parametric"]))
 # most overrides set a key of a shipped file, to a value of any kind; the rest are
 # malformed or name keys that do not exist
 well_formed = st.sampled_from(sorted(KEYS)).flatmap(lambda key: st.tuples(
     st.just(key), like(KEYS[key]).map(toml_value) | override_values
     | (not_utf8 if isinstance(KEYS[key], str) else st.nothing())).map("=".join))
-overrides = st.one_of(well_formed, well_formed, st.text(max_size=16), st.tuples(
+overrides = st.one_of(well_formed, well_formed, arg_text(max_size=16), st.tuples(
     override_keys, st.sampled_from(["=", "", "==", " = "]), override_values).map("".join))
-t_ends = st.sampled_from(["nan", "inf", "-1", "0", "1e308", "1e-300", "abc", "", "0x10",
-                          "1_000", "-0", "5e-324"]) | st.floats().map(repr) | st.text(max_size=6)
+t_ends = (st.sampled_from(["nan", "inf", "-1", "0", "1e308", "1e-300", "abc", "", "0x10",
+                           "1_000", "-0", "5e-324"])
+          | st.floats().map(repr) | arg_text(max_size=6))
 run_options = st.one_of(
     well_formed.map(lambda o: ["--set", o]),
     well_formed.map(lambda o: ["--set", o]),
     well_formed.map(lambda o: ["--set", o]),
     overrides.map(lambda o: ["--set", o]),
     t_ends.map(lambda t: ["--t-end", t]),
-    (st.sampled_from(["phase-field", "parametric", "spectral", ""]) | st.text(max_size=6))
+    (st.sampled_from(["phase-field", "parametric", "spectral", ""]) | arg_text(max_size=6))
     .map(lambda s: ["--solver", s]),
     st.sampled_from([["--set"], ["--t-end"], ["--bogus"], ["-x"], ["--quiet"], ["extra"]]),
 )
@@ -383,18 +395,21 @@ def test_random_run_options(name, options):
         check_stored_text(call.accepted.args[0])
 
 
-COMMANDS = ["run", "list", "show", "plot", "compare", "movie", "converge", "bench", "paper"]
+COMMANDS = ["run", "list", "show", "plot", "compare", "movie", "converge", "bench", "paper",
+            "sweep", "atlas", "xdmf"]
 TOKENS = ["--out", "--t-end", "--set", "--solver", "--times", "--epsilon", "--h-per-epsilon",
           "--coupling", "--fps", "--format", "--grid", "--json", "--plot", "--only", "--runs",
           "--quick", "--rerun", "--estimate", "--draw-only", "--quiet", "-h", "--help",
+          "--resume", "--workers", "--scheduler", "--return-files", "--x", "--y",
+          "--radius", "steady", "ellipse-ab", "merging", "results.csv",
           "nothing.h5", "scenario.toml", "notes.txt", "adir", ".", "out", "x.png", "nan",
           "inf", "-1", "0", "1e308", "0.05", "3", "both", "gif", "mp4", "phase-field",
           "parametric", "model.Q=1"]
 
 
 @examples(200)
-@given(st.sampled_from(COMMANDS) | st.text(max_size=8),
-       st.lists(st.sampled_from(TOKENS) | st.text(max_size=8), max_size=6))
+@given(st.sampled_from(COMMANDS) | arg_text(max_size=8),
+       st.lists(st.sampled_from(TOKENS) | arg_text(max_size=8), max_size=6))
 def test_random_command_lines(command, tokens):
     with workspace() as tmp, nothing_runs():
         (tmp / "adir").mkdir()

@@ -210,7 +210,7 @@ def test_snapshot_times_are_those_counting_gave(dt, every):
     from phasetumour.core.trackers import SnapshotTracker
 
     written = []
-    writer = SimpleNamespace(write_snapshot=lambda t, arrays: written.append(t))
+    writer = SimpleNamespace(write_snapshot=lambda t, arrays, **kw: written.append(t))
     stepper = SimpleNamespace(dt=dt, snapshot=lambda state: {})
     tracker = SnapshotTracker(writer, stepper, every)
     state = SimpleNamespace(t=0.0, step=0)

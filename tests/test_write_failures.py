@@ -18,6 +18,7 @@ import pytest
 
 import phasetumour.core.runfile as runfile
 from phasetumour.commands.cli import main
+from phasetumour.core.runfile import complete_snapshots
 from phasetumour.commands.paper import finished
 from phasetumour.scenario import load_scenario
 
@@ -54,12 +55,13 @@ def one_error_line(stderr, *needles):
 
 
 def stored(path):
-    """``(snapshot times, history length of every column, ended)`` of a run file;
-    every snapshot has all its arrays."""
+    """``(snapshot times, history length of every column, ended)`` of a run file; every
+    snapshot is whole (marked complete, with all its arrays)."""
     with h5py.File(path, "r") as f:
-        groups = [f["snapshots"][name] for name in sorted(f["snapshots"])]
+        groups = complete_snapshots(f)
+        assert len(f["snapshots"]) == len(groups)
         for group in groups:
-            assert set(group) == {"x", "y", "h", "phi", "u", "kappa"}
+            assert {"x", "y", "h", "phi", "u", "kappa"} <= set(group)
         lengths = {f["history"][key].shape[0] for key in f["history"]}
         return ([float(g.attrs["t"]) for g in groups], lengths,
                 str(f.attrs.get("ended", "")))
@@ -86,8 +88,8 @@ def disk_fills_after(monkeypatch, snapshots):
     written = []
     real_write = runfile.RunWriter.write_snapshot
 
-    def write_snapshot(self, t, arrays):
-        index = real_write(self, t, arrays)
+    def write_snapshot(self, t, arrays, **kwargs):
+        index = real_write(self, t, arrays, **kwargs)
         written.append(index)
         return index
 
@@ -153,9 +155,10 @@ def enospc_after(monkeypatch, cls, name, calls, where=lambda self, *a, **k: True
 
 def test_hdf5_failing_inside_a_snapshot_leaves_no_snapshot_in_part(tmp_path, capsys,
                                                                    monkeypatch):
-    # six arrays a snapshot: the 16th is the fourth array of the third snapshot
-    enospc_after(monkeypatch, h5py.Group, "create_dataset", 16,
-                 where=lambda self, *a, **k: self.name.startswith("/snapshots/"))
+    # the pressure of the third snapshot, after its phi
+    enospc_after(monkeypatch, h5py.Group, "create_dataset", 1,
+                 where=lambda self, name, *a, **k: (self.name, name) == ("/snapshots/000002",
+                                                                         "u"))
     status, stdout, stderr = run(capsys, tmp_path / "out")
     path = tmp_path / "out" / f"{NAME}.h5"
     check_stopped(capsys, status, stderr, path, 2)
@@ -163,10 +166,11 @@ def test_hdf5_failing_inside_a_snapshot_leaves_no_snapshot_in_part(tmp_path, cap
 
 
 def test_hdf5_failing_to_flush_stops_the_run(tmp_path, capsys, monkeypatch):
-    # a flush after each snapshot: the third snapshot is not flushed
-    enospc_after(monkeypatch, h5py.File, "flush", 3)
+    # the flush of the third snapshot, before it is marked whole
+    enospc_after(monkeypatch, h5py.File, "flush", 1,
+                 where=lambda self: len(self["snapshots"]) == 3)
     status, stdout, stderr = run(capsys, tmp_path / "out")
-    check_stopped(capsys, status, stderr, tmp_path / "out" / f"{NAME}.h5", 3)
+    check_stopped(capsys, status, stderr, tmp_path / "out" / f"{NAME}.h5", 2)
 
 
 def test_history_failing_to_grow_keeps_its_columns_of_one_length(tmp_path, capsys,

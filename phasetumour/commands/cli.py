@@ -1,9 +1,9 @@
-"""Command line: ``python -m phasetumour run | list | show | converge | bench | plot |
-compare | movie | paper``.
+"""Command line: ``python -m phasetumour run | list | show | xdmf | converge | bench | plot |
+compare | movie | paper | sweep | atlas``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
-exits with status 2; a run that a solver had to stop exits with status 1 after writing
-its file; Ctrl-C exits with 130 after writing a final snapshot.
+exits with status 2; a run that a solver had to stop, or a full disk, exits with status
+1 after closing its file; Ctrl-C exits with 130 after writing a final snapshot.
 """
 
 import argparse
@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core.errors import UserError
 from ..core.outputs import output_directory
-from ..core.paths import SHIPPED_RUNS
+from ..core.paths import SHIPPED_RUNS, scenario_path
 from ..core.solvers import get, names, solvers
 
 EXIT_USER_ERROR = 2
@@ -41,19 +41,35 @@ def _output_path(directory, name):
 def cmd_run(args):
     from ..scenario import ScenarioError, load_scenario
     from ..core.runfile import read_history
-    from ..simulation import execute, prepare
+    from ..simulation import execute, prepare, resume
 
     overrides = [*(args.set or ()), *([f"solver={args.solver}"] if args.solver else [])]
+    checkpoint = None
+    if args.resume is not None:
+        given = [name for name, value in (("FILE", args.file), ("--set", args.set),
+                                          ("--solver", args.solver), ("--out", args.out))
+                 if value]
+        if given:
+            raise UserError(f"run --resume: {', '.join(given)} cannot be given: a run "
+                            "continues with its own settings, in its own file")
+        job, checkpoint = resume(args.resume, args.t_end)
+        path = Path(args.resume)
+    else:
+        if args.file is None:
+            raise UserError("run: the following arguments are required: file (or --resume FILE.h5)")
+        try:
+            scenario = load_scenario(scenario_path(args.file), overrides=overrides,
+                                     t_end=args.t_end)
+        except ScenarioError as exc:
+            raise UserError(str(exc)) from None
+        job = _prepare(prepare, scenario, args.file)
+        path = _output_path(args.out or "out", scenario.name)
+    scenario = job.scenario
     try:
-        scenario = load_scenario(args.file, overrides=overrides, t_end=args.t_end)
-    except ScenarioError as exc:
-        raise UserError(str(exc)) from None
-    job = _prepare(prepare, scenario, args.file)
-    path = _output_path(args.out, scenario.name)
-    try:
-        state, reason = execute(job, path, quiet=args.quiet)
+        state, reason = execute(job, path, quiet=args.quiet, checkpoint=checkpoint)
     except OSError as exc:  # the file could not be opened: the run did not start
-        raise UserError(f"--out {args.out}: cannot write {path} ({exc})") from None
+        what = path if checkpoint is not None else f"--out {args.out or 'out'}: {path}"
+        raise UserError(f"{what}: cannot write ({exc})") from None
     last = job.stepper.diagnostics(state)
     # the size of the discretisation, in whatever the solver counts
     size = "".join(f"{int(last[key])} {key}, " for key in ("cells", "vertices") if key in last)
@@ -121,6 +137,25 @@ def cmd_show(args):
     return 0
 
 
+def cmd_xdmf(args):
+    import h5py
+
+    from ..core.runfile import unreadable, write_xdmf
+
+    if not Path(args.file).is_file():
+        raise UserError(f"{args.file}: no such file")
+    if not h5py.is_hdf5(args.file):
+        raise UserError(f"{args.file}: not an HDF5 file")
+    try:
+        path, count = write_xdmf(args.file)
+    except OSError as exc:
+        raise UserError(f"{args.file}: {unreadable(exc)}") from None
+    except (KeyError, ValueError) as exc:
+        raise UserError(str(exc).strip("'\"")) from None
+    print(f"wrote {path}: {count} snapshots")
+    return 0
+
+
 def _warn(scenario, history):
     for message in get(scenario.solver).run_warnings(scenario, history):
         print(f"phasetumour: warning: {message}", file=sys.stderr)
@@ -158,8 +193,9 @@ def cmd_converge(args):
                         f"got {args.h_per_epsilon}")
     couplings = ("paper", "consistent") if args.coupling == "both" else (args.coupling,)
     try:
-        base, table, label = study(args.file, sorted(args.epsilon, reverse=True),
-                                   args.h_per_epsilon, couplings, args.t_end, args.quiet)
+        base, table, label = study(scenario_path(args.file),
+                                   sorted(args.epsilon, reverse=True), args.h_per_epsilon,
+                                   couplings, args.t_end, args.quiet)
     except (ScenarioError, ValueError) as exc:
         raise UserError(str(exc)) from None
     except SimulationError as exc:
@@ -201,9 +237,13 @@ def build_parser():
                      description="Simulate the Eyles-King-Styles tissue-growth model.")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5")
-    run.add_argument("file", help="scenario TOML file")
-    run.add_argument("--out", default="out", help="output directory (default: out/)")
+    run = sub.add_parser("run", help="run a scenario file and write DIR/<name>.h5 "
+                         "(and DIR/<name>.xdmf)")
+    run.add_argument("file", nargs="?",
+                     help="scenario TOML file, or the name of a shipped one (list)")
+    run.add_argument("--resume", metavar="FILE.h5",
+                     help="continue this run file from its last snapshot (to --t-end)")
+    run.add_argument("--out", help="output directory (default: out/)")
     run.add_argument("--t-end", type=float, help="override output.t_end")
     run.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
                      help="override one scenario value (repeatable)")
@@ -219,6 +259,11 @@ def build_parser():
     show = sub.add_parser("show", help="summary of a run file")
     show.add_argument("file", help="HDF5 file written by run")
     show.set_defaults(func=cmd_show)
+
+    xdmf = sub.add_parser("xdmf", help="write FILE.xdmf beside a run file, to open it in "
+                          "ParaView (every run writes it; for older run files)")
+    xdmf.add_argument("file", help="HDF5 file written by run")
+    xdmf.set_defaults(func=cmd_xdmf)
 
     conv = sub.add_parser("converge", help="error against epsilon, per coupling")
     conv.add_argument("file", help="scenario TOML file")
@@ -289,7 +334,47 @@ def build_parser():
                            "already holds, finished or not")
     paper.add_argument("--quiet", action="store_true", help="no progress bars")
     paper.set_defaults(func=cmd_paper)
+
+    sweep = sub.add_parser("sweep", help="the runs of a parameter sweep file, on a local "
+                           "pool or a Dask cluster, and a table of their shapes")
+    sweep.add_argument("file", help="sweep TOML file, or the name of a shipped one")
+    sweep.add_argument("--out", help="output directory (default: out/<sweep file stem>)")
+    sweep.add_argument("--workers", type=int,
+                       help="local worker processes (default: one per core)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a running Dask scheduler (tcp://host:8786) instead of the "
+                            "local pool; its workers must see --out")
+    sweep.add_argument("--return-files", action="store_true",
+                       help="with --scheduler: workers that do not see --out send each run "
+                            "file back to the client")
+    sweep.add_argument("--rerun", action="store_true",
+                       help="run again even where DIR/runs holds a finished identical run")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=cmd_sweep)
+
+    atlas = sub.add_parser("atlas", help="the final fronts of a sweep on the grid of two "
+                           "keys, by label, against the linear stability of the circle")
+    atlas.add_argument("results", help="the results.csv of a sweep")
+    atlas.add_argument("--x", help="column across (default model.alpha, or the first "
+                       "key that varies)")
+    atlas.add_argument("--y", help="column up (default model.beta, or the second)")
+    atlas.add_argument("--radius", choices=("steady", "initial"), default="steady",
+                       help="where the mode-2 growth rate is taken (default steady)")
+    atlas.add_argument("--out", help="PNG file (default: atlas.png beside the table)")
+    atlas.set_defaults(func=cmd_atlas)
     return parser
+
+
+def cmd_atlas(args):
+    from .atlas import main as atlas_main
+
+    return atlas_main(args)
+
+
+def cmd_sweep(args):
+    from .sweep import main as sweep_main
+
+    return sweep_main(args)
 
 
 def cmd_paper(args):

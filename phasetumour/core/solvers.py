@@ -45,6 +45,12 @@ class Stepper(Protocol):
     def snapshot(self, state) -> dict:
         """The arrays of one snapshot of the run file."""
 
+    # Optional, for ``run --resume`` (phasetumour.core.resume): ``checkpoint(state)``
+    # returns (arrays, attributes) of what the next step depends on besides the
+    # snapshot, and ``restore(t, step, snapshot_arrays, arrays, attributes)`` the state
+    # they describe, the stepper made as it was then. A stepper without them runs and
+    # writes files, but its runs cannot be resumed.
+
 
 def _resolve(name: str):
     module, _, attribute = name.partition(":")
@@ -90,6 +96,10 @@ class Solver:
         about a finished run.
     bench_plot : bool
         Whether its bench draws ``--plot``.
+    meshes : tuple
+        How its snapshots appear in the XDMF beside each run file:
+        :class:`phasetumour.core.xdmf.Cells` and :class:`~phasetumour.core.xdmf.Polygon`
+        entries naming snapshot fields (none: no XDMF).
     """
 
     name: str
@@ -106,6 +116,7 @@ class Solver:
     colour: str = "k"
     warnings: str | None = None
     bench_plot: bool = False
+    meshes: tuple = ()
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def _callable(self, attribute):

@@ -32,8 +32,9 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
     reason : str
         ``"done"``, ``"interrupted"`` (Ctrl-C), ``"write failed: <message>"`` (an
         :class:`~phasetumour.core.errors.OutputError` of a tracker: a full disk) or
-        ``"error: <message>"`` (another ``RuntimeError``, such as
-        :class:`~phasetumour.core.errors.SimulationError`).
+        ``"error: <message> [step N, from t = T]"`` (another ``RuntimeError``, such as
+        :class:`~phasetumour.core.errors.SimulationError`, in step N, which started at T;
+        ``state`` is then the last good state, after step N - 1).
 
     Any other exception is a bug: the trackers still finish (with the reason
     ``"crashed: <type>: <message>"``, so a run file says so) and the exception propagates.
@@ -59,7 +60,8 @@ def run(stepper, t_end, trackers=(), state=None, stops=()):
     except OutputError as exc:  # not "error:", which says the solver stopped the run
         reason = f"write failed: {exc}"
     except RuntimeError as exc:
-        reason = f"error: {exc}"
+        # the state is still the last good one: the step that failed is the next
+        reason = f"error: {exc} [step {state.step + 1}, from t = {state.t:.10g}]"
     except Exception as exc:
         reason = f"crashed: {type(exc).__name__}: {exc}"
         raise

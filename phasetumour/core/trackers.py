@@ -21,9 +21,12 @@ class _History:
     (``eq_mass_conserv_other_prop``; NaN on the first row). Subclasses decide where rows go.
     """
 
-    def __init__(self, stepper):
+    def __init__(self, stepper, previous=None):
+        # a resumed run passes the file's last row: it is not written again, and the
+        # next residual is taken against it
         self.stepper = stepper
-        self._previous = None
+        self._previous = previous
+        self._resumed = previous is not None
 
     def _row(self, state):
         row = self.stepper.diagnostics(state)
@@ -36,7 +39,8 @@ class _History:
         return row
 
     def start(self, state, n_steps):
-        self._emit(self._row(state))
+        if not self._resumed:
+            self._emit(self._row(state))
 
     def step(self, state):
         self._emit(self._row(state))
@@ -48,8 +52,8 @@ class _History:
 class HistoryTracker(_History):
     """Append the history row to the run file every step."""
 
-    def __init__(self, writer, stepper):
-        super().__init__(stepper)
+    def __init__(self, writer, stepper, previous=None):
+        super().__init__(stepper, previous)
         self.writer = writer
 
     def _emit(self, row):
@@ -57,48 +61,68 @@ class HistoryTracker(_History):
 
 
 class SnapshotTracker:
-    """Write snapshots at ``t = 0, every, 2 every, ...`` and of the final state."""
+    """Write snapshots at ``t = 0, every, 2 every, ...`` and of the final state, each
+    with the stepper's checkpoint (``stepper.checkpoint(state)``, if it has one; the
+    file keeps the last one), so a run can be resumed from the last snapshot.
+    ``resumed``: the run continues from a snapshot already in the file, which is not
+    written again."""
 
-    def __init__(self, writer, stepper, every):
+    def __init__(self, writer, stepper, every, resumed=False):
         self.writer, self.stepper, self.every = writer, stepper, every
+        self.resumed = resumed
         self.next_index = 0
         self.last_step = -1
 
     def _write(self, state):
-        self.writer.write_snapshot(state.t, self.stepper.snapshot(state))
+        checkpoint = getattr(self.stepper, "checkpoint", None)
+        self.writer.write_snapshot(state.t, self.stepper.snapshot(state), step=state.step,
+                                   resume=checkpoint(state) if checkpoint else None)
         self.last_step = state.step
 
     def start(self, state, n_steps):
-        self._write(state)
         self.next_index = 1
+        if self.resumed:
+            self.last_step = state.step
+            self._advance(state)
+        else:
+            self._write(state)
 
-    def step(self, state):
+    def _slack(self):
         # Fixed steps: half a step of slack, so round-off never skips a snapshot time.
         # A stepper that chooses its steps ends one exactly at each snapshot time.
         if getattr(self.stepper, "adaptive", False):
-            slack = 1e-12 * max(1.0, self.next_index * self.every)
-        else:
-            slack = 0.5 * self.stepper.dt
-        if state.t >= self.next_index * self.every - slack:
+            return 1e-12 * max(1.0, self.next_index * self.every)
+        return 0.5 * self.stepper.dt
+
+    def _advance(self, state):
+        # The next snapshot time after t, by division: counting up to it hung when one
+        # step went far past t_end (dt = 1e8 for t_end = 0.004, allowed for a tiny
+        # beta). Round-off moves the quotient by one at most.
+        self.next_index = max(self.next_index,
+                              math.floor((state.t + self._slack()) / self.every))
+        for _ in range(3):
+            if self.next_index * self.every - self._slack() > state.t:
+                return
+            self.next_index += 1
+
+    def step(self, state):
+        if state.t >= self.next_index * self.every - self._slack():
             self._write(state)
-            # The next snapshot time after t, by division: counting up to it hung when one
-            # step went far past t_end (dt = 1e8 for t_end = 0.004, allowed for a tiny
-            # beta). Round-off moves the quotient by one at most.
-            n = max(self.next_index + 1, math.floor((state.t + slack) / self.every))
-            for _ in range(3):
-                if n * self.every - slack > state.t:
-                    break
-                n += 1
-            self.next_index = n
+            self._advance(state)
 
     def finish(self, state, reason):
+        marks = {}
         try:
             if state.step != self.last_step and self.writer.error is None:
                 self._write(state)
+            if reason.startswith("error"):
+                # the loop keeps the state before the failed step: the last snapshot
+                # is that state, the last good one
+                marks = self.writer.mark_last_good()
         except OutputError:
             pass  # the writer keeps the message, and close records it
         finally:
-            self.writer.close(ended=reason)
+            self.writer.close(ended=reason, **marks)
 
 
 class ProgressTracker:
@@ -120,7 +144,8 @@ class ProgressTracker:
                         bar_format="{l_bar}{bar}| t={postfix[0]:.4g}/{postfix[1]:g} "
                                    "[{elapsed}<{remaining}" +
                                    ("]" if self.by_time else ", {rate_fmt}]"),
-                        postfix=[state.t, self.t_end], mininterval=0.25)
+                        postfix=[state.t, self.t_end], mininterval=0.25,
+                        initial=state.t if self.by_time else state.step)
 
     def step(self, state):
         if self.bar is not None:

@@ -89,13 +89,13 @@ class AllenCahn:
         self._previous = None
         self._diagonal_of, self._diagonal_dt = None, None
 
-    def relaxation(self, h, dt=None):
-        """The over-relaxation factor used on a grid whose finest cells have size ``h``
-        (for the step ``dt``, by default the solver's)."""
+    def relaxation(self, h, dt=None, dim=2):
+        """The over-relaxation factor used on a grid of ``dim`` dimensions whose finest
+        cells have size ``h`` (for the step ``dt``, by default the solver's)."""
         if self.omega is not None:
             return float(self.omega)
         dt = self.dt if dt is None else dt
-        stiffness = 4.0 * self.b * self.epsilon / h**2
+        stiffness = 2.0 * dim * self.b * self.epsilon / h**2
         # Jacobi's spectral radius on the swept band: about pi epsilon / h cells across
         # plus a neighbour each side, held at the obstacles beyond, so the slowest mode
         # across it has (1 + cos(pi / (width + 1))) / 2 of an unbounded grid's. Measured
@@ -151,7 +151,7 @@ class AllenCahn:
         diffusion = self.b * self.epsilon
         phi = self._guess(grid, phi_old, dt)
         st = grid.stencil
-        omega = self.relaxation(grid.h.min(), dt)
+        omega = self.relaxation(grid.h.min(), dt, grid.dim)
         swept = _with_neighbours(st, (np.abs(phi_old) < 1.0) | (phi != phi_old))
         residual = np.empty(grid.n_cells)
         sweeps = 0
@@ -177,6 +177,20 @@ class AllenCahn:
         self.last_sweeps, self.last_residual = sweeps, float(largest)
         self._previous = (grid, phi_old, dt)
         return phi
+
+    def resume_data(self, grid):
+        """The previous step's start field when the next step on ``grid`` extrapolates
+        from it (arrays, attributes; both empty otherwise)."""
+        if self._previous is None or self._previous[0] is not grid:
+            return {}, {}
+        return {"previous_phi": self._previous[1]}, {"previous_dt": self._previous[2]}
+
+    def restore(self, grid, arrays, attrs):
+        """Undo :meth:`resume_data` on ``grid``."""
+        self._previous = None
+        if "previous_phi" in arrays:
+            self._previous = (grid, np.array(arrays["previous_phi"], dtype=np.float64),
+                              float(attrs["previous_dt"]))
 
     def _inverse_diagonal(self, grid, dt):
         """The reciprocal of the matrix diagonal on ``grid`` for the step ``dt`` (kept

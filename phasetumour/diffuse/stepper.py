@@ -15,8 +15,10 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from ..core.errors import SimulationError
+from ..core.guard import require_finite
 from ..core.model import mass_balance_rhs
-from ..grid.refinement import Levels, fine_margin, grid_for_phase, grid_for_shape
+from ..grid.refinement import (Levels, fine_margin, grid_for_phase, grid_for_shape,
+                               grid_from_cells)
 from ..grid.transfer import Transfer
 from .allen_cahn import AllenCahn
 from .kernels import diffuse_measures
@@ -67,8 +69,9 @@ class PhaseFieldStepper:
         self.model, self.shape, self.config = model, shape, config
         self.epsilon = config.epsilon
         self.control = StepControl.for_config(config, model)
+        self.dim = getattr(shape, "dim", 2)
         self.levels = Levels.from_sizes(config.box, config.h_fine, config.h_interior,
-                                        config.h_coarse)
+                                        config.h_coarse, self.dim)
         self.buffer = config.buffer
         # Regrid before the band is closer than this to a coarser cell.
         self.guard = 0.5 * self.buffer
@@ -101,10 +104,10 @@ class PhaseFieldStepper:
         start = time.perf_counter()
         half_width = np.pi * self.epsilon / 2 + self.buffer
         grid = grid_for_shape(self.levels, self.shape.signed_distance, half_width)
-        phi = initial_phi(self.shape.signed_distance(grid.x, grid.y), self.epsilon)
+        phi = initial_phi(self.shape.signed_distance(*grid.centre), self.epsilon)
         if self.model.beta > 0:
             kappa = self.allen_cahn.initial_curvature(
-                self.shape.closest_curvature(grid.x, grid.y), phi)
+                self.shape.closest_curvature(*grid.centre), phi)
         else:
             kappa = np.zeros(grid.n_cells)
         self.timings["regrid"] += time.perf_counter() - start
@@ -128,6 +131,7 @@ class PhaseFieldStepper:
         if self.model.beta > 0:
             kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa_tilde, dt)
         self.timings["allen_cahn"] += time.perf_counter() - start
+        require_finite(phi=phi, kappa=kappa)  # before the regrid and the pressure meet it
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
         self.last["ac_residual"] = self.allen_cahn.last_residual
         self.last["dt"] = dt
@@ -141,6 +145,7 @@ class PhaseFieldStepper:
         if np.any(new.margin[np.abs(new.phi) < 1.0] < self.guard):
             self.regrid(new)
         self._solve_pressure(new)
+        require_finite(u=new.u)
         state.take(new)
 
     def regrid(self, state):
@@ -186,8 +191,15 @@ class PhaseFieldStepper:
         phi = 1 (``u_min``) and solver counters."""
         area, perimeter, u_min = diffuse_measures(state.phi, state.grid.area, self.epsilon,
                                                   state.u)
-        radius = float(np.sqrt(max(area, 0.0) / np.pi))
-        curvature = total_curvature(state.grid, state.phi)
+        if self.dim == 2:
+            radius = float(np.sqrt(max(area, 0.0) / np.pi))
+            curvature = total_curvature(state.grid, state.phi)
+        else:
+            # in 3D: area is the volume, perimeter the surface area, radius that of the
+            # sphere of equal volume; the mean-curvature integral is not topological
+            # and not yet computed (it enters the mass balance only with gamma)
+            radius = float(np.cbrt(3.0 * max(area, 0.0) / (4.0 * np.pi)))
+            curvature = 0.0 if self.model.gamma == 0 else float("nan")
         rhs = mass_balance_rhs(area, perimeter, self.model, curvature)
         # u_min against AllenCahn.bulk_bound: below it the paper's scheme leaves phi = 1
         # inside
@@ -200,6 +212,31 @@ class PhaseFieldStepper:
                 "ac_sweeps": float(self.last["ac_sweeps"]),
                 "ac_residual": float(self.last["ac_residual"]),
                 "dt": float(self.last["dt"])}
+
+    def checkpoint(self, state):
+        """What a continuation needs besides :meth:`snapshot` to take the same steps to
+        the bit (arrays, attributes): the solvers' hidden state and the step size."""
+        ac_arrays, ac_attrs = self.allen_cahn.resume_data(state.grid)
+        p_arrays, p_attrs = self.pressure.resume_data()
+        return ({**ac_arrays, **{f"pressure_{k}": v for k, v in p_arrays.items()}},
+                {**ac_attrs, **{f"pressure_{k}": v for k, v in p_attrs.items()},
+                 "control_dt": self.control.dt})
+
+    def restore(self, t, step, arrays, resume_arrays, resume_attrs):
+        """The state of a :meth:`snapshot` with its :meth:`checkpoint`, the solvers
+        made as they were then."""
+        grid = grid_from_cells(self.levels, arrays["x"], arrays["y"], arrays["h"])
+        state = State(float(t), int(step), grid, np.array(arrays["phi"], dtype=np.float64),
+                      np.array(arrays["u"], dtype=np.float64),
+                      np.array(arrays["kappa"], dtype=np.float64), fine_margin(grid, self.levels))
+        self.allen_cahn.restore(grid, resume_arrays, resume_attrs)
+        prefix = "pressure_"
+        self.pressure.restore(
+            grid, {k[len(prefix):]: v for k, v in resume_arrays.items() if k.startswith(prefix)},
+            {k[len(prefix):]: v for k, v in resume_attrs.items() if k.startswith(prefix)},
+            state.phi, state.kappa_tilde)
+        self.control.dt = float(resume_attrs["control_dt"])
+        return state
 
     def snapshot(self, state):
         """Arrays of a snapshot: cell centres and sizes, phi and u."""
