@@ -60,7 +60,10 @@ def execute(job, path, quiet=False, checkpoint=None):
         every = out.snapshot_every
         stops = [float(f"{k * every:.12g}")
                  for k in range(1, int(out.t_end / every * (1 + 1e-12)) + 1)]
-    return run(stepper, out.t_end, trackers, state=job.state, stops=stops)
+    state, reason = run(stepper, out.t_end, trackers, state=job.state, stops=stops)
+    if writer.error is not None and not reason.startswith("write failed"):
+        reason = f"write failed: {writer.error}"  # at the last snapshot or on closing
+    return state, reason
 
 
 

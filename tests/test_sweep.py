@@ -95,7 +95,9 @@ def test_a_second_invocation_reuses_every_run(local, capsys):
 
 def test_parquet_holds_the_same_table_when_pyarrow_is_there(local):
     parquet = pytest.importorskip("pyarrow.parquet")
-    _, out, rows = local
+    _, out, _ = local
+    # the table on disk now: a second invocation may have rewritten both files
+    rows = read_table(out / "results.csv")
     table = parquet.read_table(out / "results.parquet").to_pylist()
     assert [{k: v for k, v in row.items() if v is not None} for row in table] == [
         {k: v for k, v in row.items() if v is not None} for row in rows]

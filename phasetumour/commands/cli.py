@@ -2,13 +2,15 @@
 compare | movie | paper | sweep | atlas``.
 
 A user error (bad file, bad value, unwritable output) prints one line on stderr and
-exits with status 2; a run that a solver had to stop exits with status 1 after writing
-its file; Ctrl-C exits with 130 after writing a final snapshot.
+exits with status 2; a run that a solver had to stop, or a full disk, exits with status
+1 after closing its file; Ctrl-C exits with 130 after writing a final snapshot.
 """
 
 import argparse
+import math
 import os
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +40,6 @@ def _output_path(directory, name):
 
 def cmd_run(args):
     from ..scenario import ScenarioError, load_scenario
-    from ..core.errors import SimulationError
     from ..core.runfile import read_history
     from ..simulation import execute, prepare, resume
 
@@ -61,21 +62,24 @@ def cmd_run(args):
                                      t_end=args.t_end)
         except ScenarioError as exc:
             raise UserError(str(exc)) from None
-        try:
-            job = prepare(scenario)
-        except (ValueError, SimulationError) as exc:
-            raise UserError(f"{args.file}: {exc}") from None
+        job = _prepare(prepare, scenario, args.file)
         path = _output_path(args.out or "out", scenario.name)
     scenario = job.scenario
     try:
         state, reason = execute(job, path, quiet=args.quiet, checkpoint=checkpoint)
-    except OSError as exc:
-        raise UserError(f"{path}: cannot write ({exc})") from None
+    except OSError as exc:  # the file could not be opened: the run did not start
+        what = path if checkpoint is not None else f"--out {args.out or 'out'}: {path}"
+        raise UserError(f"{what}: cannot write ({exc})") from None
     last = job.stepper.diagnostics(state)
     # the size of the discretisation, in whatever the solver counts
     size = "".join(f"{int(last[key])} {key}, " for key in ("cells", "vertices") if key in last)
     print(f"{path}: {reason} at t = {state.t:g} after {state.step} steps, {size}"
           f"radius {last['radius']:.6g}")
+    if reason.startswith("write failed"):
+        print(f"phasetumour: error: {reason.removeprefix('write failed: ')}; the run "
+              f"stopped at t = {state.t:g}, and the file keeps what was written before",
+              file=sys.stderr)
+        return 1
     _warn(scenario, read_history(path))
     if reason == "interrupted":
         return 130
@@ -83,6 +87,21 @@ def cmd_run(args):
         print(f"phasetumour: {reason}", file=sys.stderr)
         return 1
     return 0
+
+
+def _prepare(prepare, scenario, file):
+    """``prepare(scenario)``, or a :class:`UserError` naming the file. Numerical warnings
+    met on the way are shown only when it succeeds: a refusal is one line, and says why."""
+    from ..core.errors import SimulationError
+
+    with warnings.catch_warnings(record=True) as caught:
+        try:
+            job = prepare(scenario)
+        except (ValueError, SimulationError) as exc:
+            raise UserError(f"{file}: {exc}") from None
+    for w in caught:
+        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return job
 
 
 def cmd_list(args):
@@ -165,10 +184,13 @@ def cmd_converge(args):
     from ..core.errors import SimulationError
     from ..scenario import ScenarioError
 
-    if any(e <= 0 for e in args.epsilon) or len(set(args.epsilon)) != len(args.epsilon):
-        raise UserError("--epsilon: give distinct positive values")
-    if args.h_per_epsilon <= 0:
-        raise UserError(f"--h-per-epsilon: must be > 0, got {args.h_per_epsilon}")
+    # written so that nan fails them too
+    if (not all(0 < e < math.inf for e in args.epsilon)
+            or len(set(args.epsilon)) != len(args.epsilon)):
+        raise UserError("--epsilon: give distinct positive finite values")
+    if not 0 < args.h_per_epsilon < math.inf:
+        raise UserError(f"--h-per-epsilon: must be > 0 and finite, "
+                        f"got {args.h_per_epsilon}")
     couplings = ("paper", "consistent") if args.coupling == "both" else (args.coupling,)
     try:
         base, table, label = study(scenario_path(args.file),
@@ -186,9 +208,10 @@ def cmd_converge(args):
 
 
 def cmd_bench(args):
-    if args.t_end is not None and not args.t_end > 0:
-        raise UserError(f"bench: --t-end must be positive, got {args.t_end:g}")
+    if args.t_end is not None and not 0 < args.t_end < math.inf:
+        raise UserError(f"bench: --t-end must be positive and finite, got {args.t_end:g}")
     from ..core.errors import SimulationError
+    from ..scenario import ScenarioError
 
     solver = get(args.solver)
     options = {"json_output": args.json, "t_end": args.t_end, "quiet": args.quiet}
@@ -202,6 +225,8 @@ def cmd_bench(args):
         options["plot_path"] = args.plot
     try:
         return solver.run_bench(**options)
+    except ScenarioError as exc:  # a --t-end its scenarios refuse (too many steps)
+        raise UserError(f"bench: {exc}") from None
     except SimulationError as exc:
         print(f"phasetumour: bench: {exc}", file=sys.stderr)
         return 1

@@ -8,6 +8,9 @@ each with attribute ``t``, 1-D datasets of cell (or vertex) values and the datas
 the solver's meshes; beside it ``NAME.xdmf`` (:mod:`.xdmf`) when the solver has meshes.
 """
 
+import contextlib
+import os
+import shutil
 import time
 import tomllib
 from dataclasses import dataclass, field
@@ -16,15 +19,24 @@ import h5py
 import numpy as np
 
 from .. import __version__
-from .errors import UserError
+from .errors import OutputError, UserError
 from .xdmf import XdmfWriter
 
 #: Version of the layout: 2 marks whole snapshots ``complete`` and may hold checkpoints.
 FORMAT = 2
 
+#: Bytes kept free on the disk of a run file, beyond the raw size of what is written
+#: next: HDF5 that meets a full disk part way through a write left itself unable to
+#: flush (a segmentation fault, on a full tmpfs), so the writer stops before.
+RESERVE = 1 << 20
+
+#: What a failed write of HDF5 (or of the XDMF beside it) raises.
+_WRITE_ERRORS = (OSError, RuntimeError)
+
 
 def _locked(exc):
-    return isinstance(exc, OSError) and "lock" in str(exc)
+    # HDF5's own words; "lock" alone is in "bad superblock", which a damaged file gives
+    return isinstance(exc, OSError) and "unable to lock file" in str(exc)
 
 
 def unreadable(exc):
@@ -51,26 +63,44 @@ def _refuse_if_in_use(path):
 
 class RunWriter:
     """Write one run file, flushing the history at most every ``flush_seconds``, and
-    the XDMF of its ``meshes`` (:mod:`.xdmf`; none without meshes)."""
+    the XDMF of its ``meshes`` (:mod:`.xdmf`; none without meshes).
+
+    A write that fails (a full disk: less than :data:`RESERVE` bytes free beyond what
+    is written next, or an ``OSError`` of HDF5) raises :class:`OutputError` and leaves
+    the file as the last flush wrote it: a snapshot written in part is removed, history
+    columns keep their common length. The writer then writes nothing more, and
+    :meth:`close` records ``ended = "write failed: ..."`` if it can; ``error`` holds
+    the message.
+    """
 
     def __init__(self, path, scenario_text, solver, flush_seconds=1.0, meshes=()):
         self.path = str(path)
+        self.error = None
         _refuse_if_in_use(self.path)
+        # before "w" truncates what may be a finished run file
+        free = _free_bytes(self.path)
+        if free < RESERVE:
+            raise UserError(f"{self.path}: no space left on its disk ({free} bytes free); "
+                            "choose another --out")
         self.file = h5py.File(self.path, "w")
-        self.file.attrs["scenario"] = scenario_text
-        self.file.attrs["solver"] = solver
-        self.file.attrs["version"] = __version__
-        self.file.attrs["format"] = FORMAT
-        self.history = self.file.create_group("history")
-        self.snapshots = self.file.create_group("snapshots")
-        self.flush_seconds = flush_seconds
-        self._rows = []
-        self._checkpointed = []  # the snapshots that hold a checkpoint
-        # the skeleton on disk at once: a process killed before the first flush would
-        # leave a superblock pointing at object headers never written
-        self.file.flush()
-        self._last_flush = self._opened = time.monotonic()
-        self._start_xdmf(meshes)
+        try:
+            self.file.attrs["scenario"] = scenario_text
+            self.file.attrs["solver"] = solver
+            self.file.attrs["version"] = __version__
+            self.file.attrs["format"] = FORMAT
+            self.history = self.file.create_group("history")
+            self.snapshots = self.file.create_group("snapshots")
+            self.flush_seconds = flush_seconds
+            self._rows = []
+            self._checkpointed = []  # the snapshots that hold a checkpoint
+            # the skeleton on disk at once: a process killed before the first flush would
+            # leave a superblock pointing at object headers never written
+            self.file.flush()
+            self._last_flush = self._opened = time.monotonic()
+            self._start_xdmf(meshes)
+        except BaseException:
+            self.file.close()
+            raise
 
     def _start_xdmf(self, meshes):
         """The XDMF of the whole snapshots in the file so far, written at once: a
@@ -93,6 +123,7 @@ class RunWriter:
         _refuse_if_in_use(str(path))
         self = cls.__new__(cls)
         self.path = str(path)
+        self.error = None
         self.file = h5py.File(self.path, "a")
         self.history, self.snapshots = self.file["history"], self.file["snapshots"]
         for name in sorted(self.snapshots)[snapshots:]:
@@ -112,6 +143,18 @@ class RunWriter:
         self._start_xdmf(meshes)
         return self
 
+    def _fail(self, why):
+        """Record the first failure and return the :class:`OutputError` to raise."""
+        if self.error is None:
+            self.error = f"cannot write {self.path}: {why}"
+        return OutputError(self.error)
+
+    def _reserve(self, nbytes):
+        free = _free_bytes(self.path)
+        if free < nbytes + RESERVE:
+            raise self._fail(f"no space left on its disk ({free} bytes free, the next "
+                             f"write needs about {nbytes + RESERVE})")
+
     def append_history(self, row):
         """Add one row (a mapping of names to floats). Rows are buffered and written in
         blocks at every flush: one HDF5 write per dataset per step cost 4 ms."""
@@ -122,14 +165,22 @@ class RunWriter:
     def _write_rows(self):
         if not self._rows:
             return
-        for key in self._rows[0]:
-            if key not in self.history:
-                self.history.create_dataset(key, shape=(0,), maxshape=(None,),
-                                            dtype="f8", chunks=(1024,))
-            ds = self.history[key]
-            start = ds.shape[0]
-            ds.resize((start + len(self._rows),))
-            ds[start:] = [row[key] for row in self._rows]
+        self._reserve(8 * len(self._rows) * len(self._rows[0]))
+        lengths = {}
+        try:
+            for key in self._rows[0]:
+                if key not in self.history:
+                    self.history.create_dataset(key, shape=(0,), maxshape=(None,),
+                                                dtype="f8", chunks=(1024,))
+                ds = self.history[key]
+                start = lengths[key] = ds.shape[0]
+                ds.resize((start + len(self._rows),))
+                ds[start:] = [row[key] for row in self._rows]
+        except _WRITE_ERRORS as exc:
+            for key, start in lengths.items():  # every column as long as before
+                with _quietly():
+                    self.history[key].resize((start,))
+            raise self._fail(_why(exc)) from None
         self._rows = []
 
     def write_snapshot(self, t, arrays, step=None, resume=None):
@@ -142,32 +193,46 @@ class RunWriter:
         a run killed while writing leaves a snapshot without it, which readers skip. The
         XDMF lists the snapshot only then.
         """
+        if self.error is not None:
+            raise OutputError(self.error)
+        arrays = {key: np.asarray(value) for key, value in arrays.items()}
+        # the arrays, their checkpoint and meshes (bounded by a few times the arrays)
+        self._reserve(4 * sum(a.nbytes for a in arrays.values()))
         index = len(self.snapshots)
-        group = self.snapshots.create_group(f"{index:06d}")
-        group.attrs["t"] = float(t)
-        if step is not None:
-            group.attrs["step"] = int(step)
-        _store(group, arrays)
-        for mesh in self.meshes:
-            self._store_mesh(group, mesh, arrays)
-        if resume is not None:
-            resume_arrays, resume_attrs = resume
-            sub = _store(group.create_group("resume"), resume_arrays)
-            for key, value in resume_attrs.items():
-                sub.attrs[key] = value
-        self.flush()
-        group.attrs["complete"] = True
-        self.file.flush()
-        if resume is not None:
-            # one checkpoint is enough to continue from, and the file half the size;
-            # the older one goes only now that the new one is whole on disk, and HDF5
-            # reuses its space for the next
-            for name in self._checkpointed:
-                del self.snapshots[name]["resume"]
-            self._checkpointed = [group.name.rsplit("/", 1)[1]]
-        if self.xdmf is not None:
-            self.xdmf.add(group)
-            self.xdmf.write()
+        name = f"{index:06d}"
+        try:
+            group = self.snapshots.create_group(name)
+            group.attrs["t"] = float(t)
+            if step is not None:
+                group.attrs["step"] = int(step)
+            _store(group, arrays)
+            for mesh in self.meshes:
+                self._store_mesh(group, mesh, arrays)
+            if resume is not None:
+                resume_arrays, resume_attrs = resume
+                sub = _store(group.create_group("resume"), resume_arrays)
+                for key, value in resume_attrs.items():
+                    sub.attrs[key] = value
+            self.flush()
+        except _WRITE_ERRORS as exc:  # an OutputError of the flush among them
+            with _quietly():  # no snapshot in part
+                del self.snapshots[name]
+            raise self._fail(_why(exc)) from None
+        try:
+            group.attrs["complete"] = True
+            self.file.flush()
+            if resume is not None:
+                # one checkpoint is enough to continue from, and the file half the size;
+                # the older one goes only now that the new one is whole on disk, and HDF5
+                # reuses its space for the next
+                for old in self._checkpointed:
+                    del self.snapshots[old]["resume"]
+                self._checkpointed = [name]
+            if self.xdmf is not None:
+                self.xdmf.add(group)
+                self.xdmf.write()
+        except _WRITE_ERRORS as exc:
+            raise self._fail(_why(exc)) from None
         return index
 
     def _store_mesh(self, group, mesh, arrays):
@@ -186,25 +251,64 @@ class RunWriter:
         """Mark the last snapshot as the last good state of a run a solver stopped
         (attribute ``last_good`` on it); returns the root attributes that say so."""
         index = len(self.snapshots) - 1
-        if index < 0:
+        if index < 0 or self.error is not None:
             return {}
         group = self.snapshots[f"{index:06d}"]
-        group.attrs["last_good"] = True
+        try:
+            group.attrs["last_good"] = True
+        except _WRITE_ERRORS as exc:
+            self._fail(_why(exc))  # close says so
+            return {}
         return {"last_good_snapshot": index, "last_good_t": float(group.attrs["t"])}
 
     def flush(self):
+        if self.error is not None:
+            raise OutputError(self.error)
         self._write_rows()
-        self.file.flush()
+        try:
+            self.file.flush()
+        except _WRITE_ERRORS as exc:
+            raise self._fail(_why(exc)) from None
         self._last_flush = time.monotonic()
 
     def close(self, **attrs):
         """Record final attributes (such as how the run ended) and the wall time since
-        the file was opened (``wall_seconds``), and close."""
-        self._write_rows()
+        the file was opened (``wall_seconds``), and close. Never raises for a failed
+        write: after one (here or before), ``ended`` says ``"write failed: ..."`` if it
+        can still be written and :attr:`error` holds the message."""
         attrs.setdefault("wall_seconds", time.monotonic() - self._opened)
-        for key, value in attrs.items():
-            self.file.attrs[key] = value
-        self.file.close()
+        try:
+            if self.error is None:
+                self._write_rows()
+        except OutputError:
+            pass
+        if self.error is not None:
+            attrs["ended"] = f"write failed: {self.error}"
+        try:
+            for key, value in attrs.items():
+                self.file.attrs[key] = value
+        except _WRITE_ERRORS as exc:
+            self._fail(_why(exc))
+        try:
+            self.file.close()
+        except _WRITE_ERRORS as exc:
+            self._fail(_why(exc))
+
+
+def _free_bytes(path):
+    """Bytes free to this user on the disk that holds ``path`` (a file to be)."""
+    return shutil.disk_usage(os.path.dirname(os.path.abspath(path))).free
+
+
+def _why(exc):
+    """One line for a failed write: the system's reason if it gave one (HDF5's messages
+    span lines)."""
+    return " ".join(str(getattr(exc, "strerror", None) or exc).split())
+
+
+def _quietly():
+    # best effort: the undo of a failed write may fail too, and must not hide it
+    return contextlib.suppress(OSError, RuntimeError, KeyError)
 
 
 def _store(group, arrays):

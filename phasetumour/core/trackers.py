@@ -1,10 +1,13 @@
 """Trackers: what the time loop reports to. Output and progress live here, not in the loop."""
 
+import math
 import sys
 import time
 
 import numpy as np
 from tqdm import tqdm
+
+from .errors import OutputError
 
 
 class _History:
@@ -92,7 +95,14 @@ class SnapshotTracker:
         return 0.5 * self.stepper.dt
 
     def _advance(self, state):
-        while self.next_index * self.every - self._slack() <= state.t:
+        # The next snapshot time after t, by division: counting up to it hung when one
+        # step went far past t_end (dt = 1e8 for t_end = 0.004, allowed for a tiny
+        # beta). Round-off moves the quotient by one at most.
+        self.next_index = max(self.next_index,
+                              math.floor((state.t + self._slack()) / self.every))
+        for _ in range(3):
+            if self.next_index * self.every - self._slack() > state.t:
+                return
             self.next_index += 1
 
     def step(self, state):
@@ -103,12 +113,14 @@ class SnapshotTracker:
     def finish(self, state, reason):
         marks = {}
         try:
-            if state.step != self.last_step:
+            if state.step != self.last_step and self.writer.error is None:
                 self._write(state)
             if reason.startswith("error"):
                 # the loop keeps the state before the failed step: the last snapshot
                 # is that state, the last good one
                 marks = self.writer.mark_last_good()
+        except OutputError:
+            pass  # the writer keeps the message, and close records it
         finally:
             self.writer.close(ended=reason, **marks)
 
