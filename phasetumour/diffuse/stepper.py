@@ -225,7 +225,8 @@ class PhaseFieldStepper:
     def restore(self, t, step, arrays, resume_arrays, resume_attrs):
         """The state of a :meth:`snapshot` with its :meth:`checkpoint`, the solvers
         made as they were then."""
-        grid = grid_from_cells(self.levels, arrays["x"], arrays["y"], arrays["h"])
+        grid = grid_from_cells(self.levels, tuple(arrays[k] for k in "xyz"[:self.dim]),
+                               arrays["h"])
         state = State(float(t), int(step), grid, np.array(arrays["phi"], dtype=np.float64),
                       np.array(arrays["u"], dtype=np.float64),
                       np.array(arrays["kappa"], dtype=np.float64), fine_margin(grid, self.levels))
@@ -239,7 +240,8 @@ class PhaseFieldStepper:
         return state
 
     def snapshot(self, state):
-        """Arrays of a snapshot: cell centres and sizes, phi and u."""
+        """Arrays of a snapshot: cell centres (x, y and in 3D z) and sizes, phi, u and
+        the curvature extension."""
         g = state.grid
-        return {"x": g.x, "y": g.y, "h": g.h, "phi": state.phi, "u": state.u,
+        return {**dict(zip("xyz", g.centre)), "h": g.h, "phi": state.phi, "u": state.u,
                 "kappa": state.kappa_tilde}

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .quadtree import cell_size, from_leaves, level_for
+from .quadtree import cell_size, level_for
+from .tree import from_leaves as _from_leaves
 from .tree import build_tree
 
 
@@ -100,23 +101,26 @@ def grid_for_phase(levels, grid, phi, buffer):
                       phase_rules(levels, grid, phi, buffer), levels.dim)
 
 
-def grid_from_cells(levels, x, y, h):
-    """The quadtree whose leaves have centres ``x, y`` and sizes ``h`` (a snapshot's):
-    the grid that was, to the bit, or ``ValueError`` if they are not such leaves."""
+def grid_from_cells(levels, centre, h):
+    """The tree whose leaves have centres ``centre`` (a tuple of ``dim`` arrays: x, y
+    and in 3D z) and sizes ``h`` (a snapshot's): the grid that was, to the bit, or
+    ``ValueError`` if they are not such leaves."""
     box = levels.box
+    centre = tuple(np.asarray(c) for c in centre)
+    dim = len(centre)
     level = np.rint(np.log2(2.0 * box / np.asarray(h))).astype(np.int64)
     size = 2.0 * box / np.left_shift(1, level)
-    i = np.rint((np.asarray(x) + box) / size - 0.5).astype(np.int64)
-    j = np.rint((np.asarray(y) + box) / size - 0.5).astype(np.int64)
+    position = tuple(np.rint((c + box) / size - 0.5).astype(np.int64) for c in centre)
     fits = (level.size > 0 and level.min() >= 0 and level.max() <= levels.fine
-            and np.array_equal(size, h) and np.array_equal(-box + (i + 0.5) * size, x)
-            and np.array_equal(-box + (j + 0.5) * size, y)
-            and np.isclose(np.sum(size * size), 4.0 * box * box, rtol=1e-12, atol=0.0))
+            and np.array_equal(size, h)
+            and all(np.array_equal(-box + (p + 0.5) * size, c)
+                    for p, c in zip(position, centre))
+            and np.isclose(np.sum(size ** dim), (2.0 * box) ** dim, rtol=1e-12, atol=0.0))
     if not fits:
-        raise ValueError("the cells are not leaves of this scenario's quadtree")
-    grid = from_leaves(box, levels.fine, level, i, j)
-    if not (np.array_equal(grid.x, x) and np.array_equal(grid.y, y)):
-        raise ValueError("the cells are not in the order of this scenario's quadtree")
+        raise ValueError("the cells are not leaves of this scenario's tree")
+    grid = _from_leaves(box, levels.fine, level, position)
+    if not all(np.array_equal(a, c) for a, c in zip(grid.centre, centre)):
+        raise ValueError("the cells are not in the order of this scenario's tree")
     return grid
 
 
