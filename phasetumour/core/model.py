@@ -27,6 +27,7 @@ from scipy.integrate import solve_ivp
 __all__ = [
     "Model",
     "radial_radius",
+    "sphere_radius",
     "radial_pressure",
     "mode_growth_rate",
     "steady_radius",
@@ -139,6 +140,62 @@ def radial_radius(t, R0: float, model: Model):
     alive = t_arr <= sol.t[-1]
     if sol.status == 1:  # extinction event fired: the circle is gone at t_ext itself
         alive &= t_arr < sol.t[-1]
+    if np.any(alive):
+        R[alive] = np.sqrt(np.maximum(sol.sol(t_arr[alive])[0], 0.0))
+    return R if R.ndim else float(R)
+
+
+def sphere_radius(t, R0: float, model: Model):
+    r"""Radius :math:`R(t)` of a spherical tissue (docs/design.md §2.6).
+
+    .. math::
+
+        R'(t) = Q - \frac{R}{3} - \frac{2\gamma}{R}, \qquad R(0) = R_0,
+
+    :math:`R = 3Q + (R_0 - 3Q)e^{-t/3}` for :math:`\gamma = 0`; otherwise integrated as
+    :math:`w = R^2`, :math:`w' = 2QR - 2w/3 - 4\gamma`, with ``solve_ivp`` (``rtol=1e-10``,
+    ``atol=1e-12``), finite as the sphere shrinks to a point.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Times :math:`t \ge 0`.
+    R0 : float
+        Initial radius, :math:`R_0 > 0`.
+    model : Model
+        Model parameters.
+
+    Returns
+    -------
+    float or ndarray
+        :math:`R(t)`, same shape as `t`; ``nan`` once the sphere has vanished.
+    """
+    t_arr = np.asarray(t, dtype=float)
+    if np.any(t_arr < 0):
+        raise ValueError("sphere_radius needs t >= 0")
+    if not R0 > 0:
+        raise ValueError(f"R0 must be positive, got {R0}")
+    Q, gamma = model.Q, model.gamma
+    if gamma == 0.0:
+        R = 3.0 * Q + (R0 - 3.0 * Q) * np.exp(-t_arr / 3.0)
+        return R if R.ndim else float(R)
+
+    def rhs(_, w):
+        return 2.0 * Q * np.sqrt(np.maximum(w, 0.0)) - 2.0 * w / 3.0 - 4.0 * gamma
+
+    def extinct(_, w):
+        return w[0]
+
+    extinct.terminal = True
+    extinct.direction = -1
+    R = np.full(t_arr.shape, np.nan)
+    t_end = float(t_arr.max(initial=0.0))
+    if t_end == 0.0:
+        R[...] = R0
+        return R if R.ndim else float(R)
+    sol = solve_ivp(rhs, (0.0, t_end), [R0 * R0], rtol=1e-10, atol=1e-12,
+                    dense_output=True, events=extinct)
+    alive = t_arr < sol.t[-1] if sol.status == 1 else t_arr <= sol.t[-1]
     if np.any(alive):
         R[alive] = np.sqrt(np.maximum(sol.sol(t_arr[alive])[0], 0.0))
     return R if R.ndim else float(R)

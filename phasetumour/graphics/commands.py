@@ -49,13 +49,19 @@ def check_times(run, times):
 
 
 def cmd_plot(args):
-    from .figures import history_figure, save, snapshot_figure
+    from .figures import history_figure, is_3d_run, save, snapshot_figure
 
     run = load(args.file)
     times = check_times(run, args.times)
     out = out_directory(args.out, args.file)
     stem = Path(args.file).stem
-    paths = [save(snapshot_figure(run, times, grid=args.grid), out / f"{stem}-snapshots.png"),
+    if is_3d_run(run):  # the panels of the paper's fig_phase_3d
+        from .figures3d import solid_figure
+
+        snapshots = solid_figure(run, times, grid=args.grid)
+    else:
+        snapshots = snapshot_figure(run, times, grid=args.grid)
+    paths = [save(snapshots, out / f"{stem}-snapshots.png"),
              save(history_figure(run), out / f"{stem}-history.png")]
     for path in paths:
         print(f"wrote {path}")

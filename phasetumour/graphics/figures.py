@@ -4,7 +4,7 @@ epsilon study (``converge``)."""
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..core.model import Model, radial_radius
+from ..core.model import Model, radial_radius, sphere_radius
 from ..core.solvers import get
 from . import panels
 
@@ -62,8 +62,17 @@ def snapshot_figure(run, times=None, grid=False):
     return fig
 
 
+def is_3d_run(run):
+    """Whether a run file holds an octree run: its snapshots have the centres ``z``."""
+    return bool(run.snapshots) and "z" in run.snapshots[0].arrays
+
+
 def is_radial(scenario):
     return scenario.initial.get("shape") == "circle"
+
+
+def is_spherical(scenario):
+    return scenario.initial.get("shape") == "sphere"
 
 
 def exact_radius(scenario, t):
@@ -72,18 +81,25 @@ def exact_radius(scenario, t):
 
 
 def history_figure(run):
-    """Radius against time (with the exact radial curve for a circle), area and perimeter."""
+    """Radius against time (with the exact radial curve for a circle or a sphere), area
+    and perimeter; in 3D the volume, the surface area and the radius of the sphere of
+    equal volume (the stepper's history columns ``area``, ``perimeter``, ``radius``)."""
     h, sc = run.history, run.scenario
     t = h["t"]
+    solid = is_3d_run(run)
     fig, (ax_r, ax_a) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
     ax_r.plot(t, h["radius"], label=run.solver)
-    if is_radial(sc):
+    if solid and is_spherical(sc):
+        exact = sphere_radius(t, sc.initial["radius"], Model(**sc.model))
+        ax_r.plot(t, exact, "k--", lw=1, label="exact R(t)")
+    elif not solid and is_radial(sc):
         ax_r.plot(t, exact_radius(sc, t), "k--", lw=1, label="exact R(t)")
     ax_r.set_xlabel("t")
-    ax_r.set_ylabel(r"radius $\sqrt{|\Omega|/\pi}$")
+    ax_r.set_ylabel(r"radius $(3|\Omega|/4\pi)^{1/3}$" if solid
+                    else r"radius $\sqrt{|\Omega|/\pi}$")
     ax_r.legend(fontsize=8)
-    ax_a.plot(t, h["area"], label="area")
-    ax_a.plot(t, h["perimeter"], label="perimeter")
+    ax_a.plot(t, h["area"], label="volume" if solid else "area")
+    ax_a.plot(t, h["perimeter"], label="surface area" if solid else "perimeter")
     ax_a.set_xlabel("t")
     ax_a.legend(fontsize=8)
     for ax in (ax_r, ax_a):

@@ -1,0 +1,76 @@
+r"""Figures of a 3D run (``plot``, ``paper``), laid out as the paper's ``fig_phase_3d``: a
+column per time, and in it the zero surface of :math:`\varphi` seen down the x axis and
+down the y axis, the zero contour on the plane :math:`z = 0`, and the pressure
+:math:`\tilde u` on that plane with a colour bar.
+
+Axis limits and the colour range are common to all columns, so that growth is seen and
+not rescaled away; the surfaces are traced with marching cubes' step chosen for drawing
+(:func:`.surfaces.drawing_step`).
+"""
+
+import matplotlib.pyplot as plt
+
+from . import panels, surfaces
+from .figures import box_of, default_times, is_3d_run
+
+__all__ = ["ROWS", "is_3d_run", "frame", "draw_column", "column_axes", "solid_figure"]
+
+#: Rows of a column, top to bottom.
+ROWS = ("down x", "down y", "z = 0", "u on z = 0")
+
+
+def frame(snaps, box, cells=surfaces.DRAWN_CELLS):
+    """What the columns share: the surfaces to draw (one per snapshot), the limits of the
+    3D views and of the sections, and the pressure's colour range on the sections."""
+    drawn = [surfaces.surface(s, box, surfaces.drawing_step(s, box, cells)) for s in snaps]
+    cuts = [surfaces.section(s) for s in snaps]
+    return (drawn, surfaces.cube_limits(drawn, box), panels.limits(cuts, box),
+            panels.u_range(cuts))
+
+
+def draw_column(axes, snap, surf, shared, box, grid=False):
+    """The four panels of one snapshot on ``axes`` (two 3D axes, two 2D axes); returns
+    the pressure image for a colour bar."""
+    _, cube, (xlim, ylim), (vmin, vmax) = shared
+    cut = surfaces.section(snap)
+    surfaces.draw_surface(axes[0], surf, "x", cube, f"down x, t = {snap.t:g}")
+    surfaces.draw_surface(axes[1], surf, "y", cube, f"down y, t = {snap.t:g}")
+    surfaces.draw_section(axes[2], cut, box, xlim, ylim, f"z = 0, t = {snap.t:g}", grid)
+    return surfaces.draw_u_section(axes[3], cut, box, vmin, vmax, xlim, ylim,
+                                   f"u on z = 0, t = {snap.t:g}", grid)
+
+
+def column_axes(fig, n_cols):
+    """A 4 x ``n_cols`` array of axes: the first two rows 3D."""
+    grid = fig.add_gridspec(len(ROWS), n_cols)
+    return [[fig.add_subplot(grid[row, col], projection="3d" if row < 2 else None)
+             for row in range(len(ROWS))] for col in range(n_cols)]
+
+
+def solid_figure(run, times=None, grid=False, reached=None):
+    """The figure of ``run`` at ``times`` (the nearest stored snapshots; by default four
+    spread over the run). A time after the run's last snapshot (``reached`` is that last
+    time) gets a "not reached" column, as the 2D gallery does."""
+    times = default_times(run) if times is None else list(times)
+    box = box_of(run)
+    last = run.snapshots[-1].t if reached is None else reached
+    drawn_times = [t for t in times if t <= last * (1 + 1e-9) + 1e-12]
+    snaps = run.nearest(drawn_times) if drawn_times else []
+    n_cols = max(len(snaps) + len(times) - len(drawn_times), 1)
+    fig = plt.figure(figsize=(2.7 * n_cols + 0.9, 2.7 * len(ROWS)), constrained_layout=True)
+    columns = column_axes(fig, n_cols)
+    image = None
+    if snaps:
+        shared = frame(snaps, box)
+        for col, (snap, surf) in enumerate(zip(snaps, shared[0])):
+            image = draw_column(columns[col], snap, surf, shared, box, grid)
+    for col, t in enumerate(t for t in times if t not in drawn_times):
+        for k, ax in enumerate(columns[len(snaps) + col]):
+            ax.set_axis_off()
+            if k == 0:
+                ax.text2D(0.5, 0.5, f"t = {t:g}: not reached\n(the run ends at t = {last:g})",
+                          ha="center", va="center", fontsize=8, transform=ax.transAxes)
+    if image is not None:
+        fig.colorbar(image, ax=[col[3] for col in columns], shrink=0.85, label="u")
+    fig.suptitle(f"{run.name} ({run.solver})", fontsize=10)
+    return fig

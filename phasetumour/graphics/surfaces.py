@@ -1,0 +1,133 @@
+r"""Drawing one 3D snapshot (an octree run): the zero surface of :math:`\varphi` seen down
+an axis, and the section by the plane :math:`z = 0`.
+
+These are the panels of the paper's ``fig_phase_3d``. The surface is shaded by a light
+source (matplotlib's :class:`~mpl_toolkits.mplot3d.art3d.Poly3DCollection`) under an
+orthographic projection, so that a view down an axis is the shape's true outline. The
+section is a 2D snapshot (:func:`section`): the octree leaves that the plane crosses tile
+the square as quadtree leaves do, so the 2D panels (:mod:`.panels`) draw its zero contour,
+its pressure on its own cells and, on request, those cells.
+"""
+
+import numpy as np
+from matplotlib.colors import LightSource
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+from ..core.runfile import Snapshot
+from ..grid.raster3d import band_window_3d, plane_section
+from ..grid.surface import zero_surface
+from . import panels
+
+#: (elevation, azimuth) of the camera for a view down each axis: down x the screen shows
+#: y to the right and z up, down y it shows x to the right and z up
+VIEWS = {"x": (0.0, 0.0), "y": (0.0, -90.0)}
+
+TISSUE_COLOUR = "#d9694a"  # the red end of panels.PHI_CMAP, lit
+
+#: A light per view, fixed to the data: from above and to the side of the camera (a
+#: light behind the shape would leave the faces seen in shadow)
+LIGHTS = {"x": LightSource(azdeg=65.0, altdeg=35.0), "y": LightSource(azdeg=155.0, altdeg=35.0)}
+
+#: Finest cells across the band that a drawn surface resolves (marching cubes' step is
+#: chosen to keep about this many): about 2 x 64^2 x pi triangles for a sphere, which
+#: matplotlib draws in a second or two.
+DRAWN_CELLS = 64
+
+
+def is_3d(snapshot):
+    """Whether a snapshot is of an octree run: it has the cell centres ``z``."""
+    return "z" in snapshot.arrays
+
+
+def section(snapshot, z0=0.0):
+    """The snapshot cut by the plane ``z = z0``, as a 2D phase-field snapshot (``x``,
+    ``y``, ``h``, ``phi``, ``u`` of the crossed leaves), kept in the snapshot's cache."""
+    key = ("section", float(z0))
+    cut = snapshot.cache.get(key)
+    if cut is None:
+        s = snapshot
+        x, y, h, phi = plane_section(s["x"], s["y"], s["z"], s["h"], s["phi"], z0)
+        u = plane_section(s["x"], s["y"], s["z"], s["h"], s["u"], z0)[3]
+        cut = snapshot.cache[key] = Snapshot(snapshot.t, {"x": x, "y": y, "h": h,
+                                                          "phi": phi, "u": u})
+    return cut
+
+
+def drawing_step(snapshot, box, cells=DRAWN_CELLS):
+    """Marching cubes' step for drawing: the band's widest extent in finest cells over
+    ``cells``, at least 1."""
+    s = snapshot
+    window = band_window_3d(s["x"], s["y"], s["z"], s["h"], s["phi"], box)
+    if window is None:
+        return 1
+    widest = max(window[1] - window[0], window[3] - window[2], window[5] - window[4])
+    return max(1, int(np.ceil(widest / cells)))
+
+
+def surface(snapshot, box, step_size=1):
+    """The zero surface of a snapshot (:func:`phasetumour.grid.surface.zero_surface`),
+    traced once per step size and kept in the snapshot's cache."""
+    key = ("surface", int(step_size))
+    found = snapshot.cache.get(key)
+    if found is None:
+        s = snapshot
+        found = snapshot.cache[key] = zero_surface(s["x"], s["y"], s["z"], s["h"], s["phi"],
+                                                   box, step_size)
+    return found
+
+
+def cube_limits(surfaces, box, margin=0.1):
+    """Intervals ``(xlim, ylim, zlim)`` of one common length that hold every surface,
+    plus a margin: with equal lengths the two views share one scale."""
+    points = [s.vertices for s in surfaces if not s.empty]
+    if not points:
+        return ((-box, box),) * 3
+    p = np.vstack(points)
+    lo, hi = p.min(axis=0), p.max(axis=0)
+    half = min(0.5 * (hi - lo).max() * (1 + margin) + 1e-3, box)
+    return tuple((float(c) - half, float(c) + half) for c in 0.5 * (lo + hi))
+
+
+def draw_surface(ax, surf, view, limits, title):
+    """The shaded surface ``surf`` on the 3D axis ``ax``, seen down the axis ``view``
+    (``"x"`` or ``"y"``), within ``limits`` (:func:`cube_limits`)."""
+    if not surf.empty:
+        polygons = surf.vertices[surf.triangles]
+        # edges shaded as their faces, thin: they close the seams between triangles
+        ax.add_collection3d(Poly3DCollection(polygons, shade=True, lightsource=LIGHTS[view],
+                                             facecolors=TISSUE_COLOUR,
+                                             edgecolors=TISSUE_COLOUR, linewidths=0.1))
+    else:
+        ax.text2D(0.5, 0.5, "no tissue", ha="center", va="center", transform=ax.transAxes)
+    elev, azim = VIEWS[view]
+    ax.view_init(elev=elev, azim=azim)
+    ax.set_proj_type("ortho")
+    ax.set_xlim(*limits[0])
+    ax.set_ylim(*limits[1])
+    ax.set_zlim(*limits[2])
+    ax.set_box_aspect((1, 1, 1), zoom=1.25)
+    # down an axis its own ticks and label pile up at one point of the screen
+    for name in "xyz":
+        getattr(ax, f"set_{name}label")("" if name == view else name, fontsize=7,
+                                        labelpad=-8)
+    getattr(ax, f"set_{view}ticks")([])
+    ax.tick_params(labelsize=5, pad=-2)
+    ax.set_title(title, fontsize=9)
+
+
+def draw_section(ax, cut, box, xlim, ylim, title, grid=False):
+    """The zero contour of phi on the section ``cut`` (a :func:`section`)."""
+    panels.draw_interface(ax, cut, box)
+    if grid:
+        panels.draw_cells(ax, cut)
+    panels.finish_axis(ax, xlim, ylim, title)
+    ax.set_xlabel("x", fontsize=7)
+    ax.set_ylabel("y", fontsize=7)
+
+
+def draw_u_section(ax, cut, box, vmin, vmax, xlim, ylim, title, grid=False):
+    """The pressure in the tissue on the section ``cut``, with its zero contour;
+    returns the image for a colour bar."""
+    image = panels.draw_u(ax, cut, box, vmin, vmax, grid)
+    panels.finish_axis(ax, xlim, ylim, title)
+    return image
