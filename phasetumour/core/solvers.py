@@ -96,6 +96,8 @@ class Solver:
         about a finished run.
     bench_plot : bool
         Whether its bench draws ``--plot``.
+    dimensions : tuple of int
+        The dimensions of space it runs in (a scenario's ``dimension``).
     meshes : tuple
         How its snapshots appear in the XDMF beside each run file:
         :class:`phasetumour.core.xdmf.Cells` and :class:`~phasetumour.core.xdmf.Polygon`
@@ -117,6 +119,7 @@ class Solver:
     warnings: str | None = None
     bench_plot: bool = False
     meshes: tuple = ()
+    dimensions: tuple = (2,)
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
 
     def _callable(self, attribute):

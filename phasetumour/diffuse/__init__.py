@@ -29,4 +29,5 @@ register(Solver(
     colour="k",
     bench_plot=True,
     meshes=(Cells("cells", data=("phi", "u", "kappa", "h")),),
+    dimensions=(2, 3),
 ))

@@ -149,14 +149,15 @@ def check_fits(doc: dict) -> None:
         return
     shape = SHAPE_TABLE[init["shape"]]
     reach = max(
-        abs(c[axis]) + half[axis] for c, half in shape.pieces(init) for axis in (0, 1)
+        abs(c[axis]) + half[axis] for c, half in shape.pieces(init)
+        for axis in range(len(half))
     )
     margin = math.pi * pf["epsilon"] / 2 + pf["h_fine"]
     if reach + margin > pf["box"]:
         raise scenario_error(
             f"initial.{shape.size_key}",
             f"the initial shape ({init['shape']} of {', '.join(shape.fields)}) reaches "
-            f"{reach:.4g} from the origin in x or y, "
+            f"{reach:.4g} from the origin along an axis, "
             f"more than phase_field.box - pi*epsilon/2 - h_fine = {pf['box'] - margin:.4g} "
             "(the interface band must fit in the box)",
         )

@@ -37,6 +37,8 @@ class Scenario:
     paper_solvers : tuple of str
         The solvers the paper used for it (default: ``[solver]``); ``python -m
         phasetumour paper`` runs each of them.
+    dimension : int
+        The dimension of space, 2 or 3 (the initial shape is one of that dimension).
     figure_times : tuple of float
         The times the paper's figure shows (increasing), or empty. The gallery shows
         them when the scenario's ``output.t_end`` reaches the last one (a time the run
@@ -71,6 +73,7 @@ class Scenario:
     figure: str = ""
     paper_solvers: tuple = ()
     figure_times: tuple = ()
+    dimension: int = 2
 
     def __getattr__(self, name):
         # only called for names that are not fields: a solver's table

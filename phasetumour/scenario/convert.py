@@ -101,6 +101,8 @@ LENGTH = checked(POSITIVE, lambda x: 1e-100 <= x <= 1e100, "be in [1e-100, 1e100
 COORDINATE = checked(number, lambda x: abs(x) <= 1e100, "be in [-1e100, 1e100]")
 POINT = array_of(COORDINATE, COORDINATE, what="[x, y] of two numbers")
 SEMI_AXES = array_of(LENGTH, LENGTH, what="[a, b] of two positive numbers")
+POINT_3D = array_of(COORDINATE, COORDINATE, COORDINATE, what="[x, y, z] of three numbers")
+SEMI_AXES_3D = array_of(LENGTH, LENGTH, LENGTH, what="[a, b, c] of three positive numbers")
 NAME_RE = re.compile(r"[A-Za-z0-9._-]+")
 SINGLE_LINE = checked(string, lambda s: "\n" not in s and "\r" not in s, "be a single line")
 

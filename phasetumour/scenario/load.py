@@ -112,6 +112,7 @@ def loads_scenario(
         figure=clean["figure"],
         paper_solvers=tuple(clean["paper_solvers"]),
         figure_times=tuple(clean["figure_times"]),
+        dimension=clean["dimension"],
     )
 
 

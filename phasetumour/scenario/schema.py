@@ -7,8 +7,9 @@ import operator
 from typing import Any, Callable, NamedTuple
 
 from .convert import (
-    COORDINATE, LENGTH, NAME_RE, NONNEGATIVE, POINT, POSITIVE, POSITIVE_INT, SEMI_AXES,
-    SINGLE_LINE, Converter, array_of, checked, scenario_error, list_of, one_of, string,
+    COORDINATE, LENGTH, NAME_RE, NONNEGATIVE, POINT, POINT_3D, POSITIVE, POSITIVE_INT,
+    SEMI_AXES, SEMI_AXES_3D, SINGLE_LINE, Converter, array_of, checked, integer,
+    list_of, one_of, scenario_error, string,
 )
 
 REQUIRED = object()
@@ -46,6 +47,8 @@ _TOP = {
     "name": Field(checked(string, NAME_RE.fullmatch, "match [A-Za-z0-9._-]+")),
     "description": Field(SINGLE_LINE),
     "solver": Field(_solver_name, "phase-field"),
+    # the dimension of space: 3 takes the 3D shapes (and a solver that runs in 3D)
+    "dimension": Field(checked(integer, lambda d: d in (2, 3), "be 2 or 3"), 2),
     "figure": Field(SINGLE_LINE, ""),
     "paper_solvers": Field(
         checked(list_of(_solver_name, "solver names", min_length=1),
@@ -66,11 +69,12 @@ PRESENTATION_KEYS = ("description", "figure", "paper_solvers", "figure_times")
 class _Shape(NamedTuple):
     fields: dict
     size_key: str  # the key blamed when the shape does not fit in the box
-    # initial -> [(center, (half-width in x, half-width in y)), ...]: axis-aligned boxes
-    # that together contain the shape (conservative for the perturbed shapes)
+    # initial -> [(center, (half-width in x, half-width in y[, in z])), ...]: axis-aligned
+    # boxes that together contain the shape (conservative for the perturbed shapes)
     pieces: Callable[[dict], list]
     # initial -> (key, its least length): what a grid must resolve
     smallest: Callable[[dict], tuple]
+    dimension: int = 2
 
 
 def _polar_reach(s: dict) -> float:
@@ -127,7 +131,40 @@ SHAPE_TABLE = {
         lambda s: ("semi_axes", min(s["semi_axes"])),
     ),
 }
+_CENTER_3D = Field(POINT_3D, [0, 0, 0])
+SHAPE_TABLE.update({
+    "sphere": _Shape(
+        {"radius": Field(LENGTH), "center": _CENTER_3D},
+        "radius",
+        lambda s: [(s["center"], (s["radius"],) * 3)],
+        lambda s: ("radius", s["radius"]),
+        3,
+    ),
+    "ellipsoid": _Shape(
+        {"semi_axes": Field(SEMI_AXES_3D), "center": _CENTER_3D},
+        "semi_axes",
+        lambda s: [(s["center"], tuple(s["semi_axes"]))],
+        lambda s: ("semi_axes", min(s["semi_axes"])),
+        3,
+    ),
+    "spheres": _Shape(
+        {
+            "centers": Field(list_of(POINT_3D, "[x, y, z] points", min_length=1)),
+            "radii": Field(list_of(LENGTH, "positive numbers", min_length=1)),
+        },
+        "radii",
+        lambda s: [(c, (r,) * 3) for c, r in zip(s["centers"], s["radii"])],
+        lambda s: ("radii", min(s["radii"])),
+        3,
+    ),
+})
 SHAPES = tuple(SHAPE_TABLE)
+
+
+def shapes_of(dimension: int) -> tuple:
+    """The names of the initial shapes in ``dimension`` dimensions."""
+    return tuple(name for name, shape in SHAPE_TABLE.items() if shape.dimension == dimension)
+
 
 _SHAPE_KEY = {"shape": Field(one_of(SHAPES))}
 

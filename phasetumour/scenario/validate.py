@@ -7,7 +7,8 @@ from typing import Any
 
 from ..core.solvers import solvers
 from .convert import describe, scenario_error
-from .schema import _RELATIONS, _TABLES, _TOP, MAX_SNAPSHOTS, MAX_STEPS, REQUIRED
+from .schema import (_RELATIONS, _TABLES, _TOP, MAX_SNAPSHOTS, MAX_STEPS, REQUIRED,
+                     SHAPE_TABLE, shapes_of)
 from .writer import _key
 
 
@@ -64,9 +65,27 @@ def _check_curvature(doc: dict) -> None:
         )
 
 
+def _check_dimension(doc: dict) -> None:
+    dim, shape = doc["dimension"], doc["initial"]["shape"]
+    if SHAPE_TABLE[shape].dimension != dim:
+        given = "" if dim == 3 else " (the default)"
+        raise scenario_error(
+            "initial.shape",
+            f"{shape!r} is a {SHAPE_TABLE[shape].dimension}D shape but dimension = {dim}"
+            f"{given}, which takes " + ", ".join(map(repr, shapes_of(dim))))
+    known = solvers()
+    for key, names in (("solver", [doc["solver"]]), ("paper_solvers", doc["paper_solvers"])):
+        for name in names:
+            if dim not in known[name].dimensions:
+                able = [n for n, s in known.items() if dim in s.dimensions]
+                raise scenario_error(
+                    key, f"the {name!r} solver does not run in {dim}D; dimension = {dim} "
+                    "needs " + ", ".join(map(repr, able)))
+
+
 def _check_circles(doc: dict) -> None:
     init = doc["initial"]
-    if init["shape"] == "circles" and len(init["radii"]) != len(init["centers"]):
+    if init["shape"] in ("circles", "spheres") and len(init["radii"]) != len(init["centers"]):
         raise scenario_error(
             "initial.radii",
             f"must have as many entries as initial.centers ({len(init['centers'])}), "
@@ -108,7 +127,7 @@ def check_steps(doc: dict, table: str) -> None:
         )
 
 
-_CHECKS = (_check_order, _check_curvature, _check_circles, _check_paper_solvers,
+_CHECKS = (_check_dimension, _check_order, _check_curvature, _check_circles, _check_paper_solvers,
            _check_snapshots)
 
 

@@ -21,6 +21,7 @@ from .base import ParametricShape, Shape
 from .circles import Circles
 from .ellipse import Circle, Ellipse
 from .polar import PerturbedEllipse, Polar
+from .solids import Ellipsoid, Solid, Sphere, Spheres
 
 __all__ = [
     "Shape",
@@ -30,6 +31,10 @@ __all__ = [
     "Circles",
     "Polar",
     "PerturbedEllipse",
+    "Solid",
+    "Sphere",
+    "Ellipsoid",
+    "Spheres",
     "make_shape",
 ]
 
@@ -43,7 +48,9 @@ def make_shape(initial: dict) -> Shape:
         ``{"shape": name, ...}`` with name one of ``"circle"`` (radius, center),
         ``"ellipse"`` (semi_axes, center), ``"circles"`` (centers, radii), ``"polar"``
         (radius, center, modes) or ``"perturbed-ellipse"`` (semi_axes, center,
-        amplitude, mode). ``center`` defaults to (0, 0). The table is assumed validated.
+        amplitude, mode); in 3D ``"sphere"`` (radius, center), ``"ellipsoid"``
+        (semi_axes, center) or ``"spheres"`` (centers, radii). ``center`` defaults to
+        the origin. The table is assumed validated.
 
     Returns
     -------
@@ -64,8 +71,15 @@ def make_shape(initial: dict) -> Shape:
         return Circles(initial["centers"], initial["radii"])
     if name == "polar":
         return Polar(initial["radius"], center, initial.get("modes", ()))
+    if name == "sphere":
+        return Sphere(initial["radius"], initial.get("center", (0.0, 0.0, 0.0)))
+    if name == "ellipsoid":
+        return Ellipsoid(initial["semi_axes"], initial.get("center", (0.0, 0.0, 0.0)))
+    if name == "spheres":
+        return Spheres(initial["centers"], initial["radii"])
     if name == "perturbed-ellipse":
         return PerturbedEllipse(initial["semi_axes"], center, initial["amplitude"],
                                 initial["mode"])
     raise ValueError(f"unknown initial shape {name!r}; expected one of 'circle', "
-                     "'ellipse', 'circles', 'polar', 'perturbed-ellipse'")
+                     "'ellipse', 'circles', 'polar', 'perturbed-ellipse', "
+                     "'sphere', 'ellipsoid', 'spheres'")
