@@ -11,9 +11,10 @@ not rescaled away; the surfaces are traced with marching cubes' step chosen for 
 import matplotlib.pyplot as plt
 
 from . import panels, surfaces
-from .figures import box_of, default_times, is_3d_run
+from .figures import box_of, default_times, is_3d_run, spread
 
-__all__ = ["ROWS", "is_3d_run", "frame", "draw_column", "column_axes", "solid_figure"]
+__all__ = ["ROWS", "is_3d_run", "frame", "draw_column", "column_axes", "solid_figure",
+           "paper_figure"]
 
 #: Rows of a column, top to bottom.
 ROWS = ("down x", "down y", "z = 0", "u on z = 0")
@@ -74,3 +75,16 @@ def solid_figure(run, times=None, grid=False, reached=None):
         fig.colorbar(image, ax=[col[3] for col in columns], shrink=0.85, label="u")
     fig.suptitle(f"{run.name} ({run.solver})", fontsize=10)
     return fig
+
+
+def paper_figure(runs, figure_times=None, times_count=3):
+    """The gallery's figure of a 3D scenario (``paper``): :func:`solid_figure` of its
+    run at the paper's times, ``figure_times[name]`` or else the stored scenario's
+    ``figure_times``; spread over the run's own snapshots when the scenario ends before
+    the last of them (``--quick``, ``--t-end``), as the 2D gallery does. A 3D figure
+    shows one run: the first of ``runs`` (only the phase field runs in 3D)."""
+    run = runs[0]
+    wanted = list((figure_times or {}).get(run.name, run.scenario.figure_times))
+    if not (wanted and wanted[-1] <= run.scenario.output.t_end * (1 + 1e-9)):
+        wanted = spread([s.t for s in run.snapshots], times_count)
+    return solid_figure(run, wanted)

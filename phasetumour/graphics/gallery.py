@@ -10,7 +10,9 @@ Layouts follow the paper's figures:
   paper's figure (the scenario's ``figure_times``) or else four common times, and where
   both solvers ran, a last row with the phase field in red and blue and the
   parametric polygon over it (the paper's bottom row);
-- f:meshes, drawn from the runs of image_a10b01_old (:mod:`.meshes`).
+- f:meshes, drawn from the runs of image_a10b01_old (:mod:`.meshes`);
+- 3D figures (``fig_phase_3d``): a column per time of the surface down x and down y, the
+  section z = 0 and u on it (:func:`.figures3d.paper_figure`).
 """
 
 import html
@@ -26,7 +28,7 @@ from ..core.runfile import read_run, unreadable
 from ..core.solvers import get
 from . import meshes, panels
 from .compare import matching_times, same_time
-from .figures import box_of, draws_phi, exact_radius, save, spread, under_over
+from .figures import box_of, draws_phi, exact_radius, is_3d_run, save, spread, under_over
 
 RADIAL = ("f:radial", "f:radial2")
 
@@ -171,6 +173,10 @@ def figure_png(label, runs, out, figure_times=None):
             groups[run.scenario.name.removesuffix("-consistent")].append(run)
         entries = [(name, group) for name, group in groups.items()]
         fig = radial_figure(entries)
+    elif any(is_3d_run(run) for run in runs):
+        from .figures3d import paper_figure
+
+        fig = paper_figure([run for run in runs if is_3d_run(run)], figure_times)
     else:
         fig = shape_figure([(f"{run.scenario.name} ({run.solver})", run) for run in runs],
                            figure_times=figure_times)
