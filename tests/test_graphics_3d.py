@@ -2,6 +2,8 @@
 plane, the zero surface by marching cubes against the exact sphere, and plot / movie
 of a small 3D run file. Grids are coarse so that the file takes seconds."""
 
+import shutil
+
 import numpy as np
 import pytest
 from PIL import Image
@@ -9,16 +11,12 @@ from scipy.integrate import solve_ivp
 
 from phasetumour.commands.cli import main
 from phasetumour.core.model import Model, sphere_radius
-from phasetumour.core.runfile import RunWriter, read_run
-from phasetumour.core.timeloop import run
-from phasetumour.core.trackers import HistoryTracker, SnapshotTracker
+from phasetumour.core.runfile import read_run
 from phasetumour.diffuse.phasefield import initial_phi
-from phasetumour.diffuse.stepper import PhaseFieldStepper
 from phasetumour.grid.raster3d import band_window_3d, finest_raster_3d, plane_section
 from phasetumour.grid.refinement import Levels, grid_for_shape
 from phasetumour.grid.surface import enclosed_volume, surface_area, zero_surface
 
-from shipped import shipped
 from test_phase_field_3d import Sphere
 
 
@@ -162,23 +160,56 @@ def test_the_exact_radius_of_a_sphere():
     assert np.isnan(sphere_radius(5.0, 0.1, Model(Q=0.1, alpha=1.0, beta=0.0, gamma=1.0)))
 
 
+SPHERE_SCENARIO = """
+name = "sphere-3d"
+description = "a growing sphere in 3D, coarse (tests/test_graphics_3d.py)"
+solver = "phase-field"
+dimension = 3
+figure = "fig_phase_3d"
+figure_times = [0.0, 0.1, 0.2]
+paper_solvers = ["phase-field"]
+
+[model]
+Q = 1.0
+alpha = 1.0
+beta = 0.0
+gamma = 0.1
+
+[initial]
+shape = "sphere"
+radius = 1.0
+center = [0.0, 0.0, 0.0]
+
+[phase_field]
+epsilon = 0.3
+dt = "auto"
+box = 2.0
+h_fine = 0.15
+h_interior = 0.3
+h_coarse = 0.5
+coupling = "consistent"
+
+[output]
+t_end = 0.2
+snapshot_every = 0.1
+"""
+
+
 @pytest.fixture(scope="module")
-def run_3d(tmp_path_factory):
-    """A 3D run file: a sphere of radius 1, epsilon = 0.3 on cells of 0.125 in [-2, 2]^3,
-    to t = 0.2 with snapshots 0.1 apart (made here with the stepper and the writer)."""
-    scenario = shipped("radial-a1-b0.1", [
-        "phase_field.epsilon=0.3", "phase_field.h_fine=0.15", "phase_field.h_interior=0.3",
-        "phase_field.h_coarse=0.5", "phase_field.box=2.0", "phase_field.dt=auto",
-        "model.beta=0.0", "model.gamma=0.1", "initial.radius=1.0", "output.t_end=0.2",
-        "output.snapshot_every=0.1"])
-    stepper = PhaseFieldStepper(Model(**scenario.model), Sphere(1.0),
-                                scenario.settings["phase_field"])
-    path = tmp_path_factory.mktemp("run3d") / "sphere.h5"
-    writer = RunWriter(path, scenario.text, scenario.solver)
-    _, reason = run(stepper, 0.2, [HistoryTracker(writer, stepper),
-                                   SnapshotTracker(writer, stepper, 0.1)])
-    assert reason == "done"
-    return path
+def scenario_dir(tmp_path_factory):
+    """A directory holding the scenario of a sphere of radius 1 in 3D, epsilon = 0.3 on
+    cells of 0.125 in [-2, 2]^3, to t = 0.2 with snapshots 0.1 apart."""
+    folder = tmp_path_factory.mktemp("runs3d")
+    (folder / "sphere-3d.toml").write_text(SPHERE_SCENARIO)
+    return folder
+
+
+@pytest.fixture(scope="module")
+def run_3d(scenario_dir):
+    """The run file of that scenario, made by ``python -m phasetumour run``."""
+    assert main(["run", str(scenario_dir / "sphere-3d.toml"), "--out", str(scenario_dir),
+                 "--quiet"]) == 0
+    return scenario_dir / "sphere-3d.h5"
 
 
 def test_plot_draws_the_3d_panels(run_3d, tmp_path, capsys):
@@ -192,8 +223,11 @@ def test_plot_draws_the_3d_panels(run_3d, tmp_path, capsys):
     assert sum(ax.name == "3d" for ax in fig.axes) == 4 and len(fig.axes) == 9
     ax_r, ax_a = history_figure(run_file).axes
     assert [t.get_text() for t in ax_a.get_legend().get_texts()] == ["volume", "surface area"]
+    # the sphere's exact radius, from R(0) = 1
+    exact = ax_r.get_lines()[1]
+    assert exact.get_label() == "exact R(t)" and exact.get_ydata()[0] == pytest.approx(1.0)
     assert main(["plot", str(run_3d), "--out", str(tmp_path), "--times", "0", "0.2"]) == 0
-    for name in ("sphere-snapshots.png", "sphere-history.png"):
+    for name in ("sphere-3d-snapshots.png", "sphere-3d-history.png"):
         with Image.open(tmp_path / name) as image:
             assert image.size[0] > 500
     assert main(["plot", str(run_3d), "--out", str(tmp_path), "--times", "7"]) == 2
@@ -204,5 +238,23 @@ def test_plot_draws_the_3d_panels(run_3d, tmp_path, capsys):
 def test_movie_of_a_3d_run_has_a_frame_per_snapshot(run_3d, tmp_path, capsys):
     assert main(["movie", str(run_3d), "--format", "gif", "--out", str(tmp_path),
                  "--quiet"]) == 0
-    with Image.open(tmp_path / "sphere.gif") as gif:
+    with Image.open(tmp_path / "sphere-3d.gif") as gif:
         assert gif.n_frames == len(read_run(run_3d).snapshots) == 3
+
+
+def test_paper_draws_the_3d_figure_at_its_times(scenario_dir, run_3d, tmp_path, capsys):
+    """``paper --draw-only`` on the 3D scenario: the figure has a column per figure
+    time (two 3D views each) and the index names it."""
+    from phasetumour.core.runfile import read_run
+    from phasetumour.graphics.figures3d import paper_figure
+
+    run_file = read_run(run_3d)
+    fig = paper_figure([run_file])
+    titles = [ax.get_title() for ax in fig.axes if ax.name == "3d"]
+    assert titles == [f"down {v}, t = {t:g}" for t in (0, 0.1, 0.2) for v in "xy"]
+    out = tmp_path / "gallery"
+    (out / "runs").mkdir(parents=True)
+    shutil.copyfile(run_3d, out / "runs" / "sphere-3d-phase-field.h5")
+    assert main(["paper", "--runs", str(scenario_dir), "--out", str(out), "--draw-only"]) == 0
+    assert (out / "fig_phase_3d.png").is_file()
+    assert "fig_phase_3d" in (out / "index.html").read_text()
