@@ -127,6 +127,9 @@ def test_marching_cubes_encloses_the_sphere(sphere16):
     assert surface_area(surf) == pytest.approx(4 * np.pi * R**2, rel=5e-3)
     r = np.linalg.norm(surf.vertices - np.array(CENTRE), axis=1)
     assert np.abs(r - R).max() < 0.05 * h
+    # the shading normals are the sphere's, outward, to within 3 degrees (measured 2.5)
+    radial = (surf.vertices - np.array(CENTRE)) / r[:, None]
+    assert np.min(np.sum(surf.normals * radial, axis=1)) > np.cos(np.radians(3))
     # the drawing's coarser steps keep the shape: step 2 within 3 %
     coarse = zero_surface(*sphere16, 2.0, step_size=2)
     assert len(coarse.triangles) < 0.3 * len(surf.triangles)

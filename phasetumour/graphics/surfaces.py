@@ -1,16 +1,18 @@
 r"""Drawing one 3D snapshot (an octree run): the zero surface of :math:`\varphi` seen down
 an axis, and the section by the plane :math:`z = 0`.
 
-These are the panels of the paper's ``fig_phase_3d``. The surface is shaded by a light
-source (matplotlib's :class:`~mpl_toolkits.mplot3d.art3d.Poly3DCollection`) under an
-orthographic projection, so that a view down an axis is the shape's true outline. The
+These are the panels of the paper's ``fig_phase_3d``. The surface is drawn as matplotlib's
+:class:`~mpl_toolkits.mplot3d.art3d.Poly3DCollection` under an orthographic projection,
+so that a view down an axis is the shape's true outline, and lit by a light source
+(Lambert shading) through the smooth normals of marching cubes: the triangles' own
+normals follow the lattice and would show it as a pattern of facets. The
 section is a 2D snapshot (:func:`section`): the octree leaves that the plane crosses tile
 the square as quadtree leaves do, so the 2D panels (:mod:`.panels`) draw its zero contour,
 its pressure on its own cells and, on request, those cells.
 """
 
 import numpy as np
-from matplotlib.colors import LightSource
+from matplotlib.colors import LightSource, to_rgba
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from ..core.runfile import Snapshot
@@ -27,6 +29,9 @@ TISSUE_COLOUR = "#d9694a"  # the red end of panels.PHI_CMAP, lit
 #: A light per view, fixed to the data: from above and to the side of the camera (a
 #: light behind the shape would leave the faces seen in shadow)
 LIGHTS = {"x": LightSource(azdeg=65.0, altdeg=35.0), "y": LightSource(azdeg=155.0, altdeg=35.0)}
+
+#: Brightness of a face turned away from the light, as a fraction of the lit colour
+AMBIENT = 0.3
 
 #: Finest cells across the band that a drawn surface resolves (marching cubes' step is
 #: chosen to keep about this many): about 2 x 64^2 x pi triangles for a sphere, which
@@ -88,15 +93,28 @@ def cube_limits(surfaces, box, margin=0.1):
     return tuple((float(c) - half, float(c) + half) for c in 0.5 * (lo + hi))
 
 
+def shaded_colours(surf, light, colour=TISSUE_COLOUR, ambient=AMBIENT):
+    """RGBA per triangle of ``surf``: ``colour`` times ``ambient + (1 - ambient) max(0,
+    n.l)``, with ``n`` the mean of the triangle's vertex normals and ``l`` the direction
+    towards ``light``."""
+    normal = surf.normals[surf.triangles].sum(axis=1)
+    normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+    lit = np.clip(normal @ np.asarray(light.direction), 0.0, 1.0)
+    rgba = np.tile(to_rgba(colour), (len(lit), 1))
+    rgba[:, :3] *= (ambient + (1.0 - ambient) * lit)[:, None]
+    return rgba
+
+
 def draw_surface(ax, surf, view, limits, title):
     """The shaded surface ``surf`` on the 3D axis ``ax``, seen down the axis ``view``
     (``"x"`` or ``"y"``), within ``limits`` (:func:`cube_limits`)."""
     if not surf.empty:
         polygons = surf.vertices[surf.triangles]
-        # edges shaded as their faces, thin: they close the seams between triangles
-        ax.add_collection3d(Poly3DCollection(polygons, shade=True, lightsource=LIGHTS[view],
-                                             facecolors=TISSUE_COLOUR,
-                                             edgecolors=TISSUE_COLOUR, linewidths=0.1))
+        colours = shaded_colours(surf, LIGHTS[view])
+        # edges coloured as their faces close the seams between triangles; antialiased,
+        # they blended into a net of darker lines
+        ax.add_collection3d(Poly3DCollection(polygons, facecolors=colours, edgecolors=colours,
+                                             linewidths=0.1, antialiased=False))
     else:
         ax.text2D(0.5, 0.5, "no tissue", ha="center", va="center", transform=ax.transAxes)
     elev, azim = VIEWS[view]

@@ -21,11 +21,14 @@ __all__ = ["Surface", "zero_surface", "enclosed_volume", "surface_area"]
 
 @dataclass
 class Surface:
-    """A triangulated surface: ``vertices`` (n, 3) in box coordinates and ``triangles``
-    (m, 3) vertex indices, normals pointing out of the tissue."""
+    """A triangulated surface: ``vertices`` (n, 3) in box coordinates, ``triangles``
+    (m, 3) vertex indices wound with their normals out of the tissue, and ``normals``
+    (n, 3), the unit normals at the vertices from the gradient of the traced field
+    (smooth where the triangles' own normals follow the lattice: for shading)."""
 
     vertices: np.ndarray
     triangles: np.ndarray
+    normals: np.ndarray
 
     @property
     def empty(self):
@@ -52,19 +55,22 @@ def zero_surface(x, y, z, h, phi, box, step_size=1):
     """
     h = np.asarray(h, dtype=float)
     window = band_window_3d(x, y, z, h, phi, box)
+    nothing = Surface(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), np.zeros((0, 3)))
     if window is None:
-        return Surface(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
+        return nothing
     raster = finest_raster_3d(x, y, z, h, phi, box, window)
     if not (np.nanmin(raster) < 0.0 < np.nanmax(raster)):
-        return Surface(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
+        return nothing
     fine = float(h.min())
-    vertices, triangles, _, _ = marching_cubes(raster, level=0.0, spacing=(fine,) * 3,
+    # its vertex normals point down the gradient ("descent"), out of the tissue
+    vertices, triangles, normals, _ = marching_cubes(raster, level=0.0, spacing=(fine,) * 3,
                                                step_size=int(step_size),
                                                allow_degenerate=False)
     # marching cubes winds its triangles (right-hand rule) towards higher values, into
     # the tissue (the enclosed volume of a sphere came out negative): reversed, out
     return Surface(vertices + np.array(window_origin(window, fine, box)),
-                   np.ascontiguousarray(triangles[:, ::-1], dtype=np.int64))
+                   np.ascontiguousarray(triangles[:, ::-1], dtype=np.int64),
+                   normals.astype(float))
 
 
 def _corners(surface):
