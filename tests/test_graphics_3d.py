@@ -236,6 +236,9 @@ def test_plot_draws_the_3d_panels(run_3d, tmp_path, capsys):
     assert main(["plot", str(run_3d), "--out", str(tmp_path), "--times", "7"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "--times 7" in err
+    assert main(["compare", str(run_3d), str(run_3d), "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "3D run" in err
 
 
 def test_movie_of_a_3d_run_has_a_frame_per_snapshot(run_3d, tmp_path, capsys):

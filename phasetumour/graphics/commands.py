@@ -70,9 +70,12 @@ def cmd_plot(args):
 
 def cmd_compare(args):
     from .compare import compare_figure, format_rows
-    from .figures import save
+    from .figures import is_3d_run, save
 
     a, b = load(args.a), load(args.b)
+    for run in (a, b):
+        if is_3d_run(run):  # its distances are between curves in the plane
+            raise UserError(f"compare: {run.path} is a 3D run; compare takes 2D runs")
     times = check_times(b, check_times(a, args.times))
     try:
         fig, rows = compare_figure(a, b, times)
