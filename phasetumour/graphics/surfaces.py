@@ -34,14 +34,9 @@ LIGHTS = {"x": LightSource(azdeg=65.0, altdeg=35.0), "y": LightSource(azdeg=155.
 AMBIENT = 0.3
 
 #: Finest cells across the band that a drawn surface resolves (marching cubes' step is
-#: chosen to keep about this many): about 2 x 64^2 x pi triangles for a sphere, which
-#: matplotlib draws in a second or two.
+#: chosen to keep at most about this many): measured, the spheroid (1, 0.5, 1) at
+#: h = 1/32 drew as 6.4k triangles in 0.2 s, at h = 1/64 as 11k in 0.4 s.
 DRAWN_CELLS = 64
-
-
-def is_3d(snapshot):
-    """Whether a snapshot is of an octree run: it has the cell centres ``z``."""
-    return "z" in snapshot.arrays
 
 
 def section(snapshot, z0=0.0):
