@@ -252,12 +252,16 @@ def test_paper_draws_the_3d_figure_at_its_times(scenario_dir, run_3d, tmp_path, 
     """``paper --draw-only`` on the 3D scenario: the figure has a column per figure
     time (two 3D views each) and the index names it."""
     from phasetumour.core.runfile import read_run
-    from phasetumour.graphics.figures3d import paper_figure
+    from phasetumour.graphics.figures3d import paper_figure, solid_figure
 
     run_file = read_run(run_3d)
     fig = paper_figure([run_file])
     titles = [ax.get_title() for ax in fig.axes if ax.name == "3d"]
     assert titles == [f"down {v}, t = {t:g}" for t in (0, 0.1, 0.2) for v in "xy"]
+    # a time after a stopped run's end: a column that says so
+    late = solid_figure(run_file, [0.0], missing=[0.7])
+    texts = [t.get_text() for ax in late.axes for t in ax.texts]
+    assert texts == ["t = 0.7: not reached\n(the run ends at t = 0.2)"]
     out = tmp_path / "gallery"
     (out / "runs").mkdir(parents=True)
     shutil.copyfile(run_3d, out / "runs" / "sphere-3d-phase-field.h5")

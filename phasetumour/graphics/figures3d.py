@@ -11,6 +11,7 @@ not rescaled away; the surfaces are traced with marching cubes' step chosen for 
 import matplotlib.pyplot as plt
 
 from . import panels, surfaces
+from .compare import same_time
 from .figures import box_of, default_times, is_3d_run, spread
 
 __all__ = ["ROWS", "is_3d_run", "frame", "draw_column", "column_axes", "solid_figure",
@@ -42,22 +43,20 @@ def draw_column(axes, snap, surf, shared, box, grid=False):
 
 
 def column_axes(fig, n_cols):
-    """A 4 x ``n_cols`` array of axes: the first two rows 3D."""
+    """One list of four axes per column, the first two 3D."""
     grid = fig.add_gridspec(len(ROWS), n_cols)
     return [[fig.add_subplot(grid[row, col], projection="3d" if row < 2 else None)
              for row in range(len(ROWS))] for col in range(n_cols)]
 
 
-def solid_figure(run, times=None, grid=False, reached=None):
+def solid_figure(run, times=None, grid=False, missing=()):
     """The figure of ``run`` at ``times`` (the nearest stored snapshots; by default four
-    spread over the run). A time after the run's last snapshot (``reached`` is that last
-    time) gets a "not reached" column, as the 2D gallery does."""
+    spread over the run), then a "not reached" column for each of ``missing`` (times
+    after a stopped run's last snapshot, as the 2D gallery shows them)."""
     times = default_times(run) if times is None else list(times)
     box = box_of(run)
-    last = run.snapshots[-1].t if reached is None else reached
-    drawn_times = [t for t in times if t <= last * (1 + 1e-9) + 1e-12]
-    snaps = run.nearest(drawn_times) if drawn_times else []
-    n_cols = max(len(snaps) + len(times) - len(drawn_times), 1)
+    snaps = run.nearest(times) if times else []
+    n_cols = max(len(snaps) + len(missing), 1)
     fig = plt.figure(figsize=(2.7 * n_cols + 0.9, 2.7 * len(ROWS)), constrained_layout=True)
     columns = column_axes(fig, n_cols)
     image = None
@@ -65,14 +64,14 @@ def solid_figure(run, times=None, grid=False, reached=None):
         shared = frame(snaps, box)
         for col, (snap, surf) in enumerate(zip(snaps, shared[0])):
             image = draw_column(columns[col], snap, surf, shared, box, grid)
-    for col, t in enumerate(t for t in times if t not in drawn_times):
-        for k, ax in enumerate(columns[len(snaps) + col]):
+    last = run.snapshots[-1].t
+    for column, t in zip(columns[len(snaps):], missing):
+        for ax in column:
             ax.set_axis_off()
-            if k == 0:
-                ax.text2D(0.5, 0.5, f"t = {t:g}: not reached\n(the run ends at t = {last:g})",
-                          ha="center", va="center", fontsize=8, transform=ax.transAxes)
+        column[0].text2D(0.5, 0.5, f"t = {t:g}: not reached\n(the run ends at t = {last:g})",
+                         ha="center", va="center", fontsize=8, transform=column[0].transAxes)
     if image is not None:
-        fig.colorbar(image, ax=[col[3] for col in columns], shrink=0.85, label="u")
+        fig.colorbar(image, ax=[column[3] for column in columns], shrink=0.85, label="u")
     fig.suptitle(f"{run.name} ({run.solver})", fontsize=10)
     return fig
 
@@ -81,10 +80,13 @@ def paper_figure(runs, figure_times=None, times_count=3):
     """The gallery's figure of a 3D scenario (``paper``): :func:`solid_figure` of its
     run at the paper's times, ``figure_times[name]`` or else the stored scenario's
     ``figure_times``; spread over the run's own snapshots when the scenario ends before
-    the last of them (``--quick``, ``--t-end``), as the 2D gallery does. A 3D figure
-    shows one run: the first of ``runs`` (only the phase field runs in 3D)."""
+    the last of them (``--quick``, ``--t-end``), as the 2D gallery does, and "not
+    reached" for those after a stopped run's end. A 3D figure shows one run: the first
+    of ``runs`` (only the phase field runs in 3D)."""
     run = runs[0]
     wanted = list((figure_times or {}).get(run.name, run.scenario.figure_times))
     if not (wanted and wanted[-1] <= run.scenario.output.t_end * (1 + 1e-9)):
         wanted = spread([s.t for s in run.snapshots], times_count)
-    return solid_figure(run, wanted)
+    last = run.snapshots[-1].t
+    missing = [t for t in wanted if t > last and not same_time(last, t)]
+    return solid_figure(run, [t for t in wanted if t not in missing], missing=missing)
