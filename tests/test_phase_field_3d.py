@@ -2,7 +2,8 @@
 the diffuse measures of a sphere's profile, the Allen-Cahn VI under pure curvature flow,
 the diffuse-domain pressure of a sphere, and the coupled step, against the exact 3D facts
 of docs/design.md §2.6 (kappa = -2/R on a sphere). Scenario files, shapes and pictures in
-3D are still to come; these tests drive the stepper with a sphere made here."""
+3D run from scenario files too (tests/test_scenario_3d.py); these drive the stepper with
+the shapes directly."""
 
 import numpy as np
 import pytest
@@ -15,33 +16,20 @@ from phasetumour.diffuse.allen_cahn import AllenCahn
 from phasetumour.diffuse.kernels import diffuse_measures
 from phasetumour.diffuse.phasefield import initial_phi
 from phasetumour.diffuse.stepper import PhaseFieldStepper
+from phasetumour.diffuse.mean_curvature import level_set_curvature, mean_curvature_integral
 from phasetumour.grid.refinement import Levels, grid_for_shape
+from phasetumour.grid.tree import uniform_tree
+from phasetumour.shapes import Ellipsoid, Sphere
 
 from shipped import shipped
 
 
-class Sphere:
-    """The sphere of radius ``R`` about the origin: signed distance (positive inside)
-    and the curvature of the closest point, kappa = -2/R."""
-
-    dim = 3
-
-    def __init__(self, R):
-        self.R = R
-
-    def signed_distance(self, x, y, z):
-        return self.R - np.sqrt(x * x + y * y + z * z)
-
-    def closest_curvature(self, x, y, z):
-        return np.full(np.shape(x), -2.0 / self.R)
-
-
-def _stepper(epsilon, h_fine, model, R0=1.0):
+def _stepper(epsilon, h_fine, model, R0=1.0, shape=None):
     scenario = shipped("radial-a1-b0.1", [
         f"phase_field.epsilon={epsilon}", f"phase_field.h_fine={h_fine}",
         f"phase_field.h_interior={2 * h_fine}", "phase_field.h_coarse=0.5",
         "phase_field.box=2.0", "phase_field.dt=auto", "phase_field.coupling=consistent"])
-    return PhaseFieldStepper(model, Sphere(R0), scenario.settings["phase_field"])
+    return PhaseFieldStepper(model, shape or Sphere(R0), scenario.settings["phase_field"])
 
 
 @pytest.fixture(scope="module")
@@ -119,3 +107,77 @@ def test_a_growing_sphere_follows_the_radial_solution(beta, gamma):
     if gamma == 0:
         assert exact == pytest.approx(3.0 - 2.0 * np.exp(-state.t / 3), rel=1e-8)
     assert memory.column("radius")[-1] == pytest.approx(exact, rel=0.01)
+
+
+def _profile(shape, epsilon, h_fine):
+    levels = Levels.from_sizes(2.0, h_fine, 2 * h_fine, 0.5, dim=3)
+    grid = grid_for_shape(levels, shape.signed_distance, np.pi * epsilon / 2 + 2 * h_fine)
+    phi = initial_phi(shape.signed_distance(*grid.centre), epsilon)
+    return grid, phi, diffuse_measures(phi, grid.area, epsilon, phi)[1]
+
+
+def _spheroid_curvature_integral():
+    r""":math:`\oint\kappa\,dA` of the oblate spheroid (1, 0.5, 1) by quadrature."""
+    theta = np.linspace(0, np.pi, 401)[:, None]
+    lam = np.linspace(0, 2 * np.pi, 801)[None, :]
+    a, b = 1.0, 0.5
+    point = (a * np.sin(theta) * np.cos(lam), b * np.cos(theta) + 0 * lam,
+             a * np.sin(theta) * np.sin(lam))
+    # |X_theta x X_lambda| of (a sin cos, b cos, a sin sin)
+    dA = a * np.sin(theta) * np.sqrt(a * a * np.cos(theta) ** 2 + b * b * np.sin(theta) ** 2)
+    _, kappa = Ellipsoid((a, b, a)).distance_and_curvature(*point)
+    return np.trapezoid(np.trapezoid(kappa * dA, lam[0], axis=1), theta[:, 0])
+
+
+@pytest.mark.parametrize("shape, exact", [
+    (Sphere(1.0), -8 * np.pi), (Ellipsoid((1.0, 0.5, 1.0)), None)])
+def test_mean_curvature_integral_of_the_profile(shape, exact):
+    r"""The diffuse measure of :math:`\oint\kappa\,dA` (kappa the sum of the principal
+    curvatures): measured +0.20 % on both at epsilon = 0.15, cells of 0.075, and
+    +0.03 % / +0.001 % on cells of 0.0375."""
+    exact = _spheroid_curvature_integral() if exact is None else exact
+    grid, phi, perimeter = _profile(shape, 0.15, 0.075)
+    assert mean_curvature_integral(grid, phi, 0.15, perimeter) == pytest.approx(exact, rel=3e-3)
+
+
+def test_mean_curvature_kernel_against_its_numpy_reference():
+    """On a uniform octree every cell of the band with its stencil in the band is
+    counted: the kernel's weighted sum equals that of :func:`level_set_curvature`."""
+    grid = uniform_tree(2.0, 5, dim=3)
+    epsilon, n = 0.4, 32
+    phi = initial_phi(Ellipsoid((1.2, 0.7, 1.0)).signed_distance(*grid.centre), epsilon)
+    perimeter = diffuse_measures(phi, grid.area, epsilon, phi)[1]
+    # the tree's cells in (x, y, z) lattice order
+    cube = np.empty((n, n, n))
+    cube[grid.position] = phi
+    d = epsilon * np.arcsin(cube)
+    kappa = level_set_curvature(d, 4.0 / n)
+    band = np.abs(cube) < 1
+    full = band[1:-1, 1:-1, 1:-1].copy()
+    for axis in range(3):  # the 19-point stencil in the band
+        for shift in (-1, 1):
+            full &= np.roll(band, shift, axis)[1:-1, 1:-1, 1:-1]
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        for sa in (-1, 1):
+            for sb in (-1, 1):
+                full &= np.roll(np.roll(band, sa, a), sb, b)[1:-1, 1:-1, 1:-1]
+    w = (1 - cube[1:-1, 1:-1, 1:-1] ** 2)[full]
+    expected = perimeter * np.sum(kappa[full] * w) / np.sum(w)
+    assert mean_curvature_integral(grid, phi, epsilon, perimeter) == pytest.approx(
+        expected, rel=1e-12)
+
+
+def test_mass_balance_of_the_oblate_spheroid():
+    r"""A non-spherical start with gamma > 0, the paper's 3D model (Q = 1.25, alpha = 1,
+    beta = 0, gamma = 0.1): the volume gained over t in [0, 0.3] against the integral of
+    :math:`Q|\Gamma| - |\Omega| + \gamma\oint\kappa\,dA`, within 2 % (measured
+    +0.3 %)."""
+    model = Model(Q=1.25, alpha=1.0, beta=0.0, gamma=0.1)
+    stepper = _stepper(0.15, 0.075, model, shape=Ellipsoid((1.0, 0.5, 1.0)))
+    memory = MemoryTracker(stepper)
+    state, reason = run(stepper, 0.3, [memory])
+    assert reason == "done"
+    t, volume, rhs = (np.asarray(memory.column(k)) for k in ("t", "area", "mass_rhs"))
+    gained = volume[-1] - volume[0]
+    assert gained > 2.0
+    assert np.trapezoid(rhs, t) == pytest.approx(gained, rel=0.02)

@@ -22,6 +22,7 @@ from ..grid.refinement import (Levels, fine_margin, grid_for_phase, grid_for_sha
 from ..grid.transfer import Transfer
 from .allen_cahn import AllenCahn
 from .kernels import diffuse_measures
+from .mean_curvature import mean_curvature_integral
 from .phasefield import initial_phi
 from .pressure import PressureSolver
 from .timestep import StepControl
@@ -197,9 +198,9 @@ class PhaseFieldStepper:
         else:
             # in 3D: area is the volume, perimeter the surface area, radius that of the
             # sphere of equal volume; the mean-curvature integral is not topological
-            # and not yet computed (it enters the mass balance only with gamma)
             radius = float(np.cbrt(3.0 * max(area, 0.0) / (4.0 * np.pi)))
-            curvature = 0.0 if self.model.gamma == 0 else float("nan")
+            curvature = mean_curvature_integral(state.grid, state.phi, self.epsilon,
+                                                perimeter)
         rhs = mass_balance_rhs(area, perimeter, self.model, curvature)
         # u_min against AllenCahn.bulk_bound: below it the paper's scheme leaves phi = 1
         # inside
