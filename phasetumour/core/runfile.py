@@ -236,12 +236,12 @@ class RunWriter:
         return index
 
     def _store_mesh(self, group, mesh, arrays):
-        inputs = [np.asarray(arrays[key]) for key in mesh.inputs]
+        inputs = [np.asarray(arrays[key]) for key in mesh.inputs(arrays)]
         last = self._last_mesh.get(mesh.name)
         if last is not None and all(np.array_equal(a, b) for a, b in zip(inputs, last[0])):
             # No regrid since the last snapshot: hard links to its mesh, which is most
             # of the size a snapshot gains
-            for name in mesh.derived:
+            for name in mesh.derived(arrays):
                 group[name] = last[1][name]
             return
         _store(group, mesh.arrays(arrays))
@@ -335,7 +335,7 @@ def _add_meshes(group, meshes):
     """Store the datasets of ``meshes`` that the snapshot ``group`` lacks (a run file
     written before there were XDMF files)."""
     for mesh in meshes:
-        if not all(name in group for name in mesh.derived):
+        if not all(name in group for name in mesh.derived(group)):
             _store(group, mesh.arrays(group))
 
 
@@ -372,7 +372,7 @@ def write_xdmf(path, meshes=None):
         solver = str(f.attrs["solver"])
         meshes = get(solver).meshes if meshes is None else tuple(meshes)
         stored = all(name in group for group in complete_snapshots(f)
-                     for mesh in meshes for name in mesh.derived)
+                     for mesh in meshes for name in mesh.derived(group))
     if not meshes:
         raise ValueError(f"{path}: the {solver} solver shows nothing in an XDMF file")
     writer = XdmfWriter(path, meshes)

@@ -4,14 +4,15 @@
 (``NAME.h5:/snapshots/000003/phi``), so the fields are not copied. What a viewer needs
 and the solvers do not keep is the meshes: corners and connectivity rather than cell
 centres and sizes. The run file stores them in every snapshot, because the quadtree
-changes at regrids and the polygon at every step (a snapshot on the quadtree of the
+(octree) changes at regrids and the polygon at every step (a snapshot on the quadtree of the
 one before links to its mesh: :class:`~phasetumour.core.runfile.RunWriter`).
 
 A solver declares how its snapshots are shown through :attr:`Solver.meshes
 <phasetumour.core.solvers.Solver>`, a tuple of
 
-- :class:`Cells`: square cells given by centres and sizes, shown as quadrilaterals with
-  cell data; the snapshot gains ``points`` (the corners, each once) and ``quads``;
+- :class:`Cells`: square (in 3D cubic) cells given by centres and sizes, shown as
+  quadrilaterals (hexahedra) with cell data; the snapshot gains ``points`` (the
+  corners, each once) and ``quads`` (``hexahedra``);
 - :class:`Polygon`: a closed polygon given by its vertices, shown as its edges with node
   data; the snapshot gains ``edges``.
 
@@ -38,54 +39,72 @@ def xdmf_path(run_path):
     return Path(run_path).with_suffix(".xdmf")
 
 
-def cell_corners(x, y, h):
-    """Corners and connectivity of square cells on a dyadic lattice.
+#: Signs of the corners about a cell's centre, per dimension: counter-clockwise from the
+#: lower left (XDMF's and VTK's quadrilateral), then in 3D the face z - h/2 that way and
+#: the face z + h/2 above it (VTK_HEXAHEDRON: the first face's normal by the right-hand
+#: rule points to the second, which XDMF's "Hexahedron" shares).
+_CORNER_SIGNS = {
+    2: np.array([[-1, 1, 1, -1], [-1, -1, 1, 1]]),
+    3: np.array([[-1, 1, 1, -1, -1, 1, 1, -1], [-1, -1, 1, 1, -1, -1, 1, 1],
+                 [-1, -1, -1, -1, 1, 1, 1, 1]]),
+}
+
+
+def cell_corners(*coordinates):
+    """Corners and connectivity of square (cubic) cells on a dyadic lattice.
+
+    Called ``cell_corners(x, y, h)`` in 2D and ``cell_corners(x, y, z, h)`` in 3D.
 
     Parameters
     ----------
-    x, y, h : ndarray, shape (n,)
+    x, y[, z], h : ndarray, shape (n,)
         Centres and sizes of cells whose sizes are the smallest one times powers of two
-        and whose corners lie on the lattice of the smallest size (a quadtree's leaves,
-        or cells of a uniform grid).
+        and whose corners lie on the lattice of the smallest size (a quadtree's or an
+        octree's leaves, or cells of a uniform grid).
 
     Returns
     -------
-    points : ndarray of float64, shape (m, 2)
+    points : ndarray of float64, shape (m, d)
         Each corner once.
-    quads : ndarray of int32, shape (n, 4)
-        Indices into ``points`` of each cell's corners, counter-clockwise from lower left.
+    corners : ndarray of int32, shape (n, 2**d)
+        Indices into ``points`` of each cell's corners: in 2D counter-clockwise from
+        lower left, in 3D in VTK's (and XDMF's) hexahedron order (:data:`_CORNER_SIGNS`).
 
     Raises
     ------
     ValueError
         When a corner is off the lattice.
     """
-    x, y, h = (np.asarray(a, dtype=float) for a in (x, y, h))
-    if x.size == 0:
-        return np.empty((0, 2)), np.empty((0, 4), dtype=np.int32)
+    *centres, h = (np.asarray(a, dtype=float) for a in coordinates)
+    signs = _CORNER_SIGNS[len(centres)]
+    d, per_cell = signs.shape
+    if h.size == 0:
+        return np.empty((0, d)), np.empty((0, per_cell), dtype=np.int32)
     half = 0.5 * h
     unit = h.min()
-    x0, y0 = (x - half).min(), (y - half).min()
+    origin = [(c - half).min() for c in centres]
     # Corners as integers on the lattice, so that a corner shared by cells of different
     # sizes is one point whatever the round-off in the centres.
-    sx, sy = np.array([-1, 1, 1, -1]), np.array([-1, -1, 1, 1])
-    ix = (x[:, None] + sx * half[:, None] - x0) / unit
-    iy = (y[:, None] + sy * half[:, None] - y0) / unit
-    kx, ky = np.rint(ix), np.rint(iy)
-    if max(np.abs(ix - kx).max(), np.abs(iy - ky).max()) > 1e-6:
+    lattice, off = [], 0.0
+    for c, o, s in zip(centres, origin, signs):
+        i = (c[:, None] + s * half[:, None] - o) / unit
+        k = np.rint(i)
+        off = max(off, np.abs(i - k).max())
+        lattice.append(k.astype(np.int64).ravel())
+    if off > 1e-6:
         raise ValueError("cell corners are not on the lattice of the smallest cell")
-    kx, ky = kx.astype(np.int64), ky.astype(np.int64)
-    span = ky.max() + 1
-    keys, first, quads = np.unique((kx * span + ky).ravel(), return_index=True,
-                                   return_inverse=True)
+    key = lattice[0]
+    for k in lattice[1:]:  # row-major: unique, whatever the order it gives
+        key = key * (k.max() + 1) + k
+    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
     # Numbered in the order the cells first reach them, so that neighbouring cells name
     # nearby points: quads then compress to two thirds of the size they have in key order.
     order = np.argsort(first)
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
-    keys = keys[order]
-    points = np.column_stack((x0 + unit * (keys // span), y0 + unit * (keys % span)))
-    return points, rank[quads].reshape(-1, 4).astype(np.int32)
+    reached = first[order]
+    points = np.column_stack([o + unit * k[reached] for o, k in zip(origin, lattice)])
+    return points, rank[inverse].reshape(-1, per_cell).astype(np.int32)
 
 
 def _item(ref, dataset):
@@ -102,9 +121,17 @@ def _attributes(ref, group, names, center):
                    for name in names if name in group)
 
 
+#: Per dimension: the connectivity dataset of :class:`Cells`, and its XDMF topology and
+#: geometry types.
+_CELL_MESH = {2: ("quads", "Quadrilateral", "XY"), 3: ("hexahedra", "Hexahedron", "XYZ")}
+
+
 @dataclass(frozen=True)
 class Cells:
-    """Square cells shown as quadrilaterals.
+    """Square cells shown as quadrilaterals, or in 3D cubes shown as hexahedra.
+
+    A snapshot is 3D when it holds the dataset ``z``: the stepper's snapshots name the
+    centres of a quadtree x, y and of an octree x, y, z, so one mesh serves both.
 
     Attributes
     ----------
@@ -112,8 +139,8 @@ class Cells:
         The mesh's name in the viewer.
     data : tuple of str
         Snapshot datasets with one value per cell, shown as cell data.
-    x, y, h : str
-        The datasets of the cell centres and sizes.
+    x, y, z, h : str
+        The datasets of the cell centres and sizes (``z`` only in 3D).
     """
 
     name: str
@@ -121,29 +148,39 @@ class Cells:
     x: str = "x"
     y: str = "y"
     h: str = "h"
+    z: str = "z"
 
-    #: The datasets a snapshot gains.
-    derived = ("points", "quads")
+    def dimension(self, arrays):
+        """2, or 3 when ``arrays`` (a mapping of names to arrays) holds ``z``."""
+        return 3 if self.z in arrays else 2
 
-    @property
-    def inputs(self):
+    def derived(self, arrays):
+        """The datasets a snapshot of ``arrays`` gains: ``points`` and ``quads`` in 2D,
+        ``points`` and ``hexahedra`` in 3D."""
+        return ("points", _CELL_MESH[self.dimension(arrays)][0])
+
+    def inputs(self, arrays):
         """The datasets the derived ones are made of."""
+        if self.dimension(arrays) == 3:
+            return (self.x, self.y, self.z, self.h)
         return (self.x, self.y, self.h)
 
     def arrays(self, arrays):
-        """The datasets ``derived`` from a snapshot's ``arrays`` (a mapping of names to
-        arrays: a dict, or an h5py group)."""
-        points, quads = cell_corners(arrays[self.x], arrays[self.y], arrays[self.h])
-        return {"points": points, "quads": quads}
+        """The datasets :meth:`derived` from a snapshot's ``arrays`` (a mapping of names
+        to arrays: a dict, or an h5py group)."""
+        points, corners = cell_corners(*(arrays[key] for key in self.inputs(arrays)))
+        return dict(zip(self.derived(arrays), (points, corners)))
 
     def grid(self, ref, group):
         """The body of one uniform grid: topology, geometry and attributes naming the
         datasets of ``group`` in the file ``ref``."""
-        quads = group["quads"]
-        return (f'<Topology TopologyType="Quadrilateral" NumberOfElements="{quads.shape[0]}">'
-                f"{_item(ref, quads)}</Topology>\n"
-                f'<Geometry GeometryType="XY">{_item(ref, group["points"])}</Geometry>\n'
-                + _attributes(ref, group, self.data, "Cell"))
+        name, topology, geometry = _CELL_MESH[self.dimension(group)]
+        corners = group[name]
+        return (f'<Topology TopologyType="{topology}" '
+                f'NumberOfElements="{corners.shape[0]}">'
+                f"{_item(ref, corners)}</Topology>\n"
+                f'<Geometry GeometryType="{geometry}">{_item(ref, group["points"])}'
+                "</Geometry>\n" + _attributes(ref, group, self.data, "Cell"))
 
 
 @dataclass(frozen=True)
@@ -164,16 +201,16 @@ class Polygon:
     data: tuple
     vertices: str = "X"
 
-    #: The datasets a snapshot gains.
-    derived = ("edges",)
+    def derived(self, arrays):
+        """The dataset a snapshot gains (whatever its ``arrays``): ``edges``."""
+        return ("edges",)
 
-    @property
-    def inputs(self):
+    def inputs(self, arrays):
         """The dataset the derived one is made of."""
         return (self.vertices,)
 
     def arrays(self, arrays):
-        """The datasets ``derived`` from a snapshot's ``arrays``."""
+        """The datasets :meth:`derived` from a snapshot's ``arrays``."""
         n = len(arrays[self.vertices])
         start = np.arange(n, dtype=np.int32)
         return {"edges": np.column_stack((start, np.roll(start, -1)))}
@@ -212,7 +249,7 @@ class XdmfWriter:
         t = float(group.attrs["t"])
         snapshot = group.name.rsplit("/", 1)[-1]
         for grids, mesh in zip(self._grids, self.meshes):
-            if all(name in group for name in mesh.derived):
+            if all(name in group for name in mesh.derived(group)):
                 grids.append(f'<Grid Name="{mesh.name} {snapshot}" GridType="Uniform">\n'
                              f'<Time Value="{t!r}"/>\n{mesh.grid(self.ref, group)}</Grid>\n')
 
