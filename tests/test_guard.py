@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from phasetumour.commands.cli import main
-from phasetumour.core.runfile import summary
+from phasetumour.core.show import summary
 from phasetumour.diffuse.allen_cahn import AllenCahn
 from phasetumour.diffuse.pressure import PressureSolver
 from parametric import bulk, front

@@ -12,7 +12,6 @@ import contextlib
 import os
 import shutil
 import time
-import tomllib
 from dataclasses import dataclass, field
 
 import h5py
@@ -395,47 +394,6 @@ def read_scenario_text(path):
     """The scenario TOML the run was made with."""
     with h5py.File(path, "r") as f:
         return str(f.attrs["scenario"])
-
-
-def summary(path):
-    """A few lines describing a run file, for ``python -m phasetumour show``."""
-    lines = []
-    with h5py.File(path, "r") as f:
-        attrs = dict(f.attrs)
-        try:
-            name = tomllib.loads(str(attrs.get("scenario", ""))).get("name", "?")
-        except tomllib.TOMLDecodeError:
-            name = "?"
-        lines.append(f"{path}: scenario {name!r}, solver {attrs.get('solver')}, "
-                     f"phasetumour {attrs.get('version')}, ended: {attrs.get('ended', 'unknown')}")
-        hist = f["history"]
-        if "t" in hist and hist["t"].shape[0]:
-            t = hist["t"][()]
-            lines.append(f"history: {t.size} rows, t = {t[0]:g} .. {t[-1]:g}")
-            for key in ("area", "perimeter", "radius", "cells"):
-                if key in hist:
-                    v = hist[key][()]
-                    lines.append(f"  {key:<10} first {v[0]:.6g}  last {v[-1]:.6g}  "
-                                 f"min {v.min():.6g}  max {v.max():.6g}")
-            if "mass_residual" in hist and np.isfinite(hist["mass_residual"][()]).any():
-                r = np.abs(hist["mass_residual"][()])
-                r = r[np.isfinite(r)]
-                lines.append(f"  mass_residual |d area/dt - (Q perimeter - area + gamma "
-                             f"int kappa)|: mean {r.mean():.3g}  max {r.max():.3g}")
-        snaps = complete_snapshots(f)
-        times = ", ".join(f"{g.attrs['t']:g}" for g in snaps)
-        lines.append(f"snapshots: {len(snaps)} at t = {times}")
-        partial = len(f["snapshots"]) - len(snaps)
-        if partial:
-            lines.append(f"  {partial} snapshot{'s' * (partial > 1)} written in part (the run "
-                         "was killed while writing), left out")
-        if "last_good_snapshot" in attrs:
-            lines.append(f"  the solver stopped: snapshot {int(attrs['last_good_snapshot'])} "
-                         f"(t = {float(attrs['last_good_t']):g}) is the last good state")
-        if snaps:
-            last = snapshot_arrays(snaps[-1])
-            lines.append("  last: " + ", ".join(f"{k} {v.shape}" for k, v in last.items()))
-    return "\n".join(lines)
 
 
 @dataclass
