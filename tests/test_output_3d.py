@@ -5,12 +5,14 @@ share no code with the writer:
   each is the cube of its cell in VTK's corner order, the cell data are the snapshot's
   arrays, the times the snapshots', through a regrid;
 * a run stopped half way and resumed is the run made in one go, to the bit;
-* ``show`` says the run is 3D and names the history columns as what they are in 3D.
+* ``show`` says the run is 3D and names the history columns as what they are in 3D;
+* ``xdmf FILE.h5`` adds the hexahedra to a 3D run file that lacks them.
 
 One small run (a sphere of radius 0.5 growing fast, Q = 3, on cells of 0.125 in the
 box [-2, 2]^3, 5 snapshots), whose octree is rebuilt between the last two snapshots.
 """
 
+import shutil
 import xml.etree.ElementTree as ET
 
 import h5py
@@ -20,7 +22,6 @@ import pytest
 from meshio.xdmf import TimeSeriesReader
 
 from phasetumour.commands.cli import main
-from phasetumour.core.model import Model, radial_radius
 from phasetumour.core.runfile import read_history
 from phasetumour.core.xdmf import cell_corners, xdmf_path
 
@@ -215,16 +216,19 @@ def test_show_says_the_run_is_3d(sphere_run, capsys):
         (line,) = [s for s in shown.splitlines() if s.startswith(f"  {column} ({meaning})")]
         assert f"last {history[column][-1]:.6g}" in line
     assert "|d volume/dt - (Q surface - volume + gamma int kappa dA)|" in shown
-    exact = radial_radius(T_END, 0.5, Model(Q=3.0, alpha=1.0, beta=0.1), dimension=3)
-    assert exact == pytest.approx(9 - 8.5 * np.exp(-T_END / 3), rel=1e-15)
-    assert f"exact sphere {exact:.6g}" in shown
+    assert "exact circle" not in shown  # the 2D solution is not the sphere's
 
 
-def test_radius_of_a_sphere_with_gamma():
-    """R' = Q - R/3 - 2 gamma/R (docs/design.md §2.6), against a direct integration."""
-    from scipy.integrate import solve_ivp
 
-    model = Model(Q=1.0, alpha=1.0, beta=0.0, gamma=0.2)
-    direct = solve_ivp(lambda _, r: 1.0 - r / 3 - 0.4 / r, (0, 1), [1.5], rtol=1e-12,
-                       atol=1e-12).y[0, -1]
-    assert radial_radius(1.0, 1.5, model, dimension=3) == pytest.approx(direct, rel=1e-8)
+def test_xdmf_command_writes_the_same_file_for_an_older_3d_run(sphere_run, tmp_path, capsys):
+    path = tmp_path / sphere_run.name
+    shutil.copyfile(sphere_run, path)
+    with h5py.File(path, "a") as f:  # as a 3D run file from before its hexahedra
+        for group in f["snapshots"].values():
+            del group["points"], group["hexahedra"]
+    assert main(["xdmf", str(path)]) == 0
+    assert capsys.readouterr().out == f"wrote {xdmf_path(path)}: 5 snapshots\n"
+    assert xdmf_path(path).read_text() == xdmf_path(sphere_run).read_text()
+    with h5py.File(path, "r") as f, h5py.File(sphere_run, "r") as g:
+        for name in ("points", "hexahedra"):
+            assert np.array_equal(f["snapshots/000004"][name], g["snapshots/000004"][name])

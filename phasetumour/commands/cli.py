@@ -163,7 +163,7 @@ def _warn(scenario, history):
 
 
 def _radial_comparison(text, history):
-    """For a circle (a sphere), the final radius against the exact solution of the model."""
+    """For a circle, the final radius against the exact solution of the model."""
     from ..core.model import Model, radial_radius
     from ..scenario import ScenarioError, loads_scenario
 
@@ -171,13 +171,11 @@ def _radial_comparison(text, history):
         scenario = loads_scenario(text)
     except ScenarioError:
         return None
-    shape = scenario.initial["shape"]
-    if shape not in ("circle", "sphere") or not history.get("t", np.empty(0)).size:
+    if scenario.initial["shape"] != "circle" or not history.get("t", np.empty(0)).size:
         return None
     t, radius = history["t"][-1], history["radius"][-1]
-    exact = radial_radius(t, scenario.initial["radius"], Model(**scenario.model),
-                          dimension=2 if shape == "circle" else 3)
-    return (f"radius at t = {t:g}: {radius:.6g}, exact {shape} {exact:.6g}, "
+    exact = radial_radius(t, scenario.initial["radius"], Model(**scenario.model))
+    return (f"radius at t = {t:g}: {radius:.6g}, exact circle {exact:.6g}, "
             f"relative error {(radius - exact) / exact:+.3e}")
 
 

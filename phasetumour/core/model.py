@@ -74,8 +74,8 @@ class Model:
         return self.beta + self.gamma
 
 
-def radial_radius(t, R0: float, model: Model, dimension: int = 2):
-    r"""Radius :math:`R(t)` of a circular (in 3D spherical) tissue.
+def radial_radius(t, R0: float, model: Model):
+    r"""Radius :math:`R(t)` of a circular tissue.
 
     For a circle the model reduces to
 
@@ -89,10 +89,6 @@ def radial_radius(t, R0: float, model: Model, dimension: int = 2):
 
         R(t) = 2Q + (R_0 - 2Q) e^{-t/2}.
 
-    In 3D (docs/design.md §2.6) :math:`R' = Q - R/3 - 2\gamma/R`, and
-    :math:`R = 3Q + (R_0 - 3Q)e^{-t/3}` for :math:`\gamma = 0`: in :math:`d` dimensions
-    :math:`R' = Q - R/d - (d-1)\gamma/R`.
-
     For :math:`\gamma > 0` the ODE is integrated with ``solve_ivp`` (``rtol=1e-10``,
     ``atol=1e-12``).
 
@@ -104,8 +100,6 @@ def radial_radius(t, R0: float, model: Model, dimension: int = 2):
         Initial radius, :math:`R_0 > 0`.
     model : Model
         Model parameters.
-    dimension : int, optional
-        2 (a circle, the default) or 3 (a sphere).
 
     Returns
     -------
@@ -118,17 +112,16 @@ def radial_radius(t, R0: float, model: Model, dimension: int = 2):
         raise ValueError("radial_radius needs t >= 0")
     if not R0 > 0:
         raise ValueError(f"R0 must be positive, got {R0}")
-    Q, gamma, d = model.Q, model.gamma, dimension
+    Q, gamma = model.Q, model.gamma
 
     if gamma == 0.0:
-        R = d * Q + (R0 - d * Q) * np.exp(-t_arr / d)
+        R = 2.0 * Q + (R0 - 2.0 * Q) * np.exp(-0.5 * t_arr)
         return R if R.ndim else float(R)
 
-    # Integrate w = R^2 rather than R: w' = 2QR - 2w/d - 2(d-1) gamma stays finite as
-    # R -> 0, where R' ~ -gamma/R blows up, so the extinction time is caught cleanly by an
-    # event.
+    # Integrate w = R^2 rather than R: w' = 2QR - w - 2 gamma stays finite as R -> 0,
+    # where R' ~ -gamma/R blows up, so the extinction time is caught cleanly by an event.
     def rhs(_, w):
-        return 2.0 * Q * np.sqrt(np.maximum(w, 0.0)) - (2.0 / d) * w - 2.0 * (d - 1) * gamma
+        return 2.0 * Q * np.sqrt(np.maximum(w, 0.0)) - w - 2.0 * gamma
 
     def extinct(_, w):
         return w[0]
