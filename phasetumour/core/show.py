@@ -4,8 +4,8 @@ The history columns keep their 2D names in every dimension (``area``, ``perimete
 ``radius``: the stepper's row is the same, and every reader of the history with it), so
 for a 3D run this names them as what they are there: ``area`` is the volume,
 ``perimeter`` the surface area, ``radius`` that of the sphere of equal volume; and it
-says what the octree is (its finest cell and size), which the history's ``cells`` alone
-does not.
+says what the octree of the last snapshot is (its leaves, finest and coarsest cell),
+which the history's ``cells`` alone does not.
 """
 
 import tomllib
@@ -34,7 +34,7 @@ def _grid_line(dimension, last):
     """The grid of the last snapshot in 3D: the octree's leaves and its finest cell."""
     if dimension != 3:
         return []
-    if last is None or "h" not in last:
+    if last is None or "h" not in last or not last["h"].size:
         return ["dimension: 3"]
     h = last["h"]
     return [f"dimension: 3, octree of {h.size} cells, finest cell {h.min():g} "
@@ -69,8 +69,9 @@ def summary(path):
         last = snapshot_arrays(snaps[-1]) if snaps else None
         # the scenario says; a snapshot holding z is 3D if its scenario does not parse
         dimension = doc.get("dimension", 3 if last is not None and "z" in last else 2)
-        lines.append(f"{path}: scenario {doc.get('name', '?')!r}, solver {attrs.get('solver')}, "
-                     f"phasetumour {attrs.get('version')}, ended: {attrs.get('ended', 'unknown')}")
+        lines.append(f"{path}: scenario {doc.get('name', '?')!r}, "
+                     f"solver {attrs.get('solver')}, phasetumour {attrs.get('version')}, "
+                     f"ended: {attrs.get('ended', 'unknown')}")
         lines += _grid_line(dimension, last)
         hist = f["history"]
         if "t" in hist and hist["t"].shape[0]:
