@@ -76,6 +76,8 @@ def cell_corners(*coordinates):
         When a corner is off the lattice.
     """
     *centres, h = (np.asarray(a, dtype=float) for a in coordinates)
+    if len(centres) not in _CORNER_SIGNS:
+        raise TypeError(f"cell_corners takes x, y[, z], h: got {len(coordinates)} arrays")
     signs = _CORNER_SIGNS[len(centres)]
     d, per_cell = signs.shape
     if h.size == 0:
@@ -98,7 +100,8 @@ def cell_corners(*coordinates):
         key = key * (k.max() + 1) + k
     _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
     # Numbered in the order the cells first reach them, so that neighbouring cells name
-    # nearby points: quads then compress to two thirds of the size they have in key order.
+    # nearby points: quads then compress to two thirds of the size they have in key order,
+    # hexahedra to 6.8 bytes a cell against 10.0 (docs/design.md §7.4).
     order = np.argsort(first)
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
