@@ -116,7 +116,8 @@ def cmd_list(args):
 
 
 def cmd_show(args):
-    from ..core.runfile import read_history, read_scenario_text, summary
+    from ..core.runfile import read_history, read_scenario_text
+    from ..core.show import summary
     from ..scenario import ScenarioError, loads_scenario
 
     if not Path(args.file).is_file():
