@@ -6,7 +6,8 @@ Three measurements, in one invocation so that their timings compare:
    uniform grid of the quadtree's finest size: cells, steps, median seconds per step,
    the split of a step, the radius error against the exact solution;
 2. the cost of a step in work units, on that quadtree run and on the merging settings
-   (at dt = 0.002) and the epsilon = 0.01 radial case (a short stretch of each): a work
+   (at dt = 0.002), the epsilon = 0.01 radial case and the 3D oblate spheroid on its
+   octree (a short stretch of each, with the microseconds per cell per step): a work
    unit is one product of the step's own pressure matrix (all the grid's cells) with a
    vector, by scipy, timed every few steps in the same run, so the figure depends far
    less on the machine and its load than a time does;
@@ -39,7 +40,8 @@ PARTS = ("pressure_setup", "pressure_solve", "allen_cahn", "regrid", "diagnostic
 # merging settings at the fixed step of earlier versions, and on the epsilon = 0.01
 # radial case
 WORK_CASES = (("merging", 0.5, 0.6, ["phase_field.dt=0.002"]),
-              ("radial-a0.1-b0.1-consistent", 0.0, 0.025, []))
+              ("radial-a0.1-b0.1-consistent", 0.0, 0.025, []),
+              ("oblate-spheroid-3d", 0.0, 0.05, []))
 SCALING_H = (0.024, 0.012, 0.006, 0.003)
 SCALING_STEPS = 30
 
@@ -128,11 +130,12 @@ def measure(scenario, t_start=0.0, quiet=False):
 
 def _table(title, rows, label):
     print(title)
-    print(f"{label:<28} {'cells':>7} {'steps':>5} {'ms/step':>8} {'units':>6} "
+    print(f"{label:<28} {'cells':>7} {'steps':>5} {'ms/step':>8} {'us/cell':>7} {'units':>6} "
           + " ".join(f"{k[:13]:>13}" for k in PARTS))
     for name, r in rows.items():
         split = " ".join(f"{r['split_work_units'][k]:>13.1f}" for k in PARTS)
         print(f"{name:<28} {r['cells']:>7d} {r['steps']:>5d} {1e3 * r['seconds_per_step']:>8.2f} "
+              f"{1e6 * r['seconds_per_step'] / r['cells']:>7.2f} "
               f"{r['work_units_per_step']:>6.1f} {split}")
 
 

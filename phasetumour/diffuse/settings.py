@@ -179,6 +179,9 @@ def quick_overrides(scenario):
     # magnifies the diffuse-interface error in u (at alpha = 0.1, epsilon = 0.1 the
     # ellipse-a0.1-b0.1 run had 2.8 times the parametric area at t = 1).
     eps = max(pf.epsilon, min(0.1, scenario.model["alpha"] / 2))
+    # in 3D the band's cells go as (1/h)^2 and the step's work with them: twice the
+    # width on cells of eps/2 (the oblate spheroid: 20 s to t = 1, 2 cores)
+    eps, per_cell = (max(eps, 0.2), 2) if scenario.dimension == 3 else (eps, 3)
     b = scenario.model["beta"] + scenario.model["gamma"]
     # dt <= alpha eps / 5: with alpha = 0.1, eps = 0.05 a step of 2e-3 made the
     # radius of radial-a0.1-b0.1 oscillate from step to step, 1e-3 did not.
@@ -188,7 +191,7 @@ def quick_overrides(scenario):
         dt = min(max(pf.dt, 2e-3), scenario.model["alpha"] * eps / 5)
         if b > 0:
             dt = min(dt, 0.25 * eps**2 / b)
-    return [f"phase_field.epsilon={eps!r}", f"phase_field.h_fine={eps / 3!r}",
+    return [f"phase_field.epsilon={eps!r}", f"phase_field.h_fine={eps / per_cell!r}",
             f"phase_field.h_interior={max(pf.h_interior, 0.125)!r}",
             f"phase_field.h_coarse={max(pf.h_coarse, 0.5)!r}",
             f"phase_field.dt={dt if dt == 'auto' else repr(dt)}"]
