@@ -5,8 +5,10 @@ Sutherland–Hodgman against the slabs :math:`k \le X_a \le k + 1` of each axis 
 a triangle is repeated once per slab its extent spans, each copy clipped against the
 slab's two planes, and the resulting convex polygons passed on to the next axis. A
 polygon of :math:`K` vertices clipped by one plane has at most :math:`K + 1`, so the
-pieces of a triangle have at most 9 vertices. Everything is batched in numpy over
-polygons of a fixed width, padded past each polygon's vertex count.
+pieces of a triangle have at most 9 vertices. :func:`clip_triangles_reference` batches
+this in numpy over polygons of a fixed width, padded past each polygon's vertex count;
+:func:`clip_triangles` runs the compiled kernel of :mod:`parametric.clip3d_kernels`, the
+same steps triangle by triangle (measured in docs/design.md §6.8).
 
 A vertex on a plane is inside both slabs it bounds, and the clipped coordinate is set
 to the plane's integer exactly, so pieces of neighbouring cells share their edges bit
@@ -26,7 +28,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["clip_triangles", "clip_polygons", "polygon_integrals"]
+from . import clip3d_kernels
+
+__all__ = ["clip_triangles", "clip_triangles_reference", "clip_polygons", "polygon_integrals"]
 
 
 def clip_polygons(poly, count, axis, value, sign):
@@ -122,7 +126,7 @@ def polygon_integrals(poly, count):
     return area, first, second
 
 
-def clip_triangles(q, faces, tiny=1e-14):
+def clip_triangles_reference(q, faces, tiny=1e-14):
     r"""The pieces of the triangles of ``q[faces]`` (cell units) in the grid's cells.
 
     Parameters
@@ -162,3 +166,27 @@ def clip_triangles(q, faces, tiny=1e-14):
     return {"triangle": tri[keep], "cell": cell[keep], "area": area[keep],
             "centroid": first[keep] / area[keep, None], "second": second[keep],
             "vertices": local[keep], "count": count[keep]}
+
+
+def clip_triangles(q, faces, tiny=1e-14):
+    """The pieces of :func:`clip_triangles_reference`, from the compiled kernel.
+
+    The slots are allotted per triangle by the product of the slabs its bounding box
+    spans along each axis (a bound: a clipped polygon spans no more slabs than its
+    triangle), and the unused ones dropped.
+    """
+    q = np.ascontiguousarray(q, dtype=float)
+    faces = np.ascontiguousarray(faces, dtype=np.int64)
+    x = q[faces]
+    lo, hi = np.floor(x.min(axis=1)), np.ceil(x.max(axis=1))
+    bound = np.prod(np.maximum(hi - lo, 1).astype(np.int64), axis=1)
+    offsets = np.concatenate([[0], np.cumsum(bound)])
+    n = int(offsets[-1])
+    out = {"triangle": np.zeros(n, np.int64), "cell": np.zeros((n, 3), np.int64),
+           "area": np.zeros(n), "centroid": np.zeros((n, 3)), "second": np.zeros((n, 3)),
+           "vertices": np.zeros((n, 9, 3)), "count": np.zeros(n, np.int64)}
+    clip3d_kernels.clip_triangles(q, faces, float(tiny), offsets, out["triangle"],
+                                  out["cell"], out["area"], out["centroid"], out["second"],
+                                  out["vertices"], out["count"])
+    used = out["count"] > 0
+    return {key: value[used] for key, value in out.items()}
