@@ -28,14 +28,16 @@ symmetric M-matrix, positive definite through the Robin diagonal, exactly as in 
 Tiny cells stay unknowns; cells below ``small`` report the reconstruction at their
 centre (the unknowns stay in ``u_fv``).
 
-Solver. The geometric multigrid of :mod:`parametric.multigrid` is 2D only (nine-point
-Galerkin stencils on a box coarsened by three, compiled for two indices). In 3D the
-system, on the kept cells only (an algebraic hierarchy sees the box's decoupled cells as
-isolated points, so they are left out), is scaled symmetrically by its diagonal,
-:math:`D^{-1/2} A D^{-1/2}`, and solved by CG preconditioned with one V-cycle of a pyamg
-hierarchy built for it: Ruge–Stüben by default (``amg="rs"``), smoothed aggregation
-with ``amg="sa"``. CG stops at the relative residual ``tol`` of the scaled system, the
-2D rule. Measured iteration counts are in docs/design.md §6.8.
+Solver. The compiled box multigrid of :mod:`parametric.multigrid` is 2D only (nine-point
+Galerkin stencils, two indices), so :mod:`parametric.multigrid3d` builds its 3D form as a
+pyamg hierarchy: boxes coarsened by three, trilinear interpolation, Galerkin coarse
+operators, symmetric Gauss–Seidel, over the kept cells only (the box's decoupled cells
+change nothing and would cost four times the work at :math:`h = 0.025`). It is built for
+:math:`A` and applied to the Jacobi-scaled :math:`D^{-1/2} A D^{-1/2}`, on which CG stops at
+the relative residual ``tol``, the 2D rule. pyamg's Ruge–Stüben (``amg="rs"``) and
+smoothed aggregation (``amg="sa"``), built for the scaled system, are the alternatives:
+they need fewer iterations (6-11, 7-13, against 11-14) but their setup costs more than
+the iterations save (docs/design.md §6.8).
 
 Vertex values come from :func:`parametric.reconstruct3d.reconstruct`, with the
 area-weighted vertex normals.
@@ -52,6 +54,7 @@ import scipy.sparse as sp
 
 from phasetumour.core.errors import SimulationError
 
+from . import multigrid3d
 from .cutcell3d import CutCells3D, cut_cells
 from .reconstruct3d import reconstruct, vertex_normals
 
@@ -193,16 +196,30 @@ def pcg(A, b, preconditioner, tol, maxiter):
     return x, maxiter, res
 
 
-def _hierarchy(S, amg):
+def _preconditioner(A, S, scale, amg, geom):
+    r"""One V-cycle as the preconditioner of the scaled system :math:`S = D^{-1/2}AD^{-1/2}`.
+
+    The algebraic hierarchies are built for :math:`S`. The geometric one is built for
+    :math:`A`, whose near-null space is the smooth :math:`u` its interpolation
+    reproduces (that of :math:`S` is :math:`D^{1/2}u`, not smooth where the cut cells'
+    diagonals vary), and applied as :math:`D^{1/2} M_A D^{1/2}`, which approximates
+    :math:`S^{-1} = D^{1/2} A^{-1} D^{1/2}`.
+    """
+    if amg == "geometric":
+        cycle = multigrid3d.geometric_solver(A, geom.ijk, geom.shape).aspreconditioner(
+            cycle="V")
+        root = 1.0 / scale
+        return lambda r: root * cycle(root * r)
     if amg == "rs":
-        return pyamg.ruge_stuben_solver(S, max_coarse=50)
+        return pyamg.ruge_stuben_solver(S, max_coarse=50).aspreconditioner(cycle="V")
     if amg == "sa":
-        return pyamg.smoothed_aggregation_solver(S, symmetry="symmetric", max_coarse=50)
-    raise ValueError(f"amg must be 'rs' or 'sa', got {amg!r}")
+        return pyamg.smoothed_aggregation_solver(S, symmetry="symmetric",
+                                                 max_coarse=50).aspreconditioner(cycle="V")
+    raise ValueError(f"amg must be 'geometric', 'rs' or 'sa', got {amg!r}")
 
 
 def solve(vertices, faces, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxiter=300,
-          amg="rs"):
+          amg="geometric"):
     r"""Solve :math:`\Delta u = f` in a triangulated body with
     :math:`\partial_\nu u + u/\alpha = g` on its surface.
 
@@ -225,8 +242,10 @@ def solve(vertices, faces, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxit
     small : float, optional
         Fraction below which a cell reports the reconstruction.
     maxiter : int, optional
-    amg : {"rs", "sa"}, optional
-        The pyamg hierarchy preconditioning CG.
+    amg : {"geometric", "rs", "sa"}, optional
+        The hierarchy whose V-cycle preconditions CG: the geometric one of
+        :mod:`parametric.multigrid3d` (default), or pyamg's Ruge–Stüben or smoothed
+        aggregation.
 
     Returns
     -------
@@ -246,9 +265,9 @@ def solve(vertices, faces, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxit
     scale = 1.0 / np.sqrt(A.diagonal())
     S = sp.csr_matrix(A.multiply(scale[:, None]).multiply(scale[None, :]))
     t2 = time.perf_counter()
-    ml = _hierarchy(S, amg)
+    preconditioner = _preconditioner(A, S, scale, amg, geom)
     t3 = time.perf_counter()
-    y, iterations, residual = pcg(S, scale * b, ml.aspreconditioner(cycle="V"), tol, maxiter)
+    y, iterations, residual = pcg(S, scale * b, preconditioner, tol, maxiter)
     if not residual <= tol:
         raise SimulationError(f"3D bulk CG did not reach rtol={tol} in {maxiter} "
                               f"iterations (residual {residual:.3g})")

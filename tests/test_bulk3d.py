@@ -4,8 +4,10 @@ manufactured solution on a non-convex lobed body and the radial solution in a sp
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
+from scipy.sparse.linalg import spsolve
 
-from parametric import bulk3d, clip3d, cutcell3d
+from parametric import bulk3d, clip3d, cutcell3d, multigrid3d
 from parametric.reconstruct3d import reconstruct, reconstruct_reference, vertex_normals
 
 ALPHA = 0.5
@@ -157,21 +159,31 @@ def test_manufactured_solution_converges():
         s = bulk3d.solve(v, f, ALPHA, g, lap_exact, h=h)
         cells.append(np.abs(s.u - u_exact(*s.centre.T)).max())
         vertices.append(np.abs(s.vertex_u - u_exact(*v.T)).max())
-        assert s.iterations <= 12
+        assert s.iterations <= 16
     slope_cells = np.polyfit(np.log(hs), np.log(cells), 1)[0]
     slope_vertices = np.polyfit(np.log(hs), np.log(vertices), 1)[0]
     assert slope_cells >= 1.5 and slope_vertices >= 1.5, (cells, vertices)
     assert cells[-1] < 2e-3 and vertices[-1] < 2e-3
 
 
-def test_facet_data_and_smoothed_aggregation():
+def test_facet_data_and_the_three_hierarchies():
     """g as a callable of the pieces' centroids and normals poses data exact on the
-    facets; smoothed aggregation gives the same solution as Ruge-Stueben."""
+    facets; Ruge-Stueben and smoothed aggregation give the geometric solve's solution,
+    which agrees with a direct solve."""
     v, f = lobed(4)
     a = bulk3d.solve(v, f, ALPHA, robin, lap_exact, h=0.1)
-    b = bulk3d.solve(v, f, ALPHA, robin, lap_exact, h=0.1, amg="sa")
-    assert np.abs(a.u_fv - b.u_fv).max() < 1e-8
+    A, b = bulk3d.assemble(a.geometry, ALPHA, robin, lap_exact)
+    direct = spsolve(A.tocsc(), b)
+    assert np.abs(a.u_fv - direct).max() < 1e-8
+    for amg in ("rs", "sa"):
+        other = bulk3d.solve(v, f, ALPHA, robin, lap_exact, h=0.1, amg=amg)
+        assert np.abs(other.u_fv - direct).max() < 1e-8
     assert np.abs(a.u - u_exact(*a.centre.T)).max() < 8e-3
+    assert (A - A.T).count_nonzero() == 0 and A.diagonal().min() > 0
+    off = A - sp.diags(A.diagonal())
+    assert off.max() <= 0  # an M-matrix
+    with pytest.raises(ValueError, match="amg"):
+        bulk3d.solve(v, f, ALPHA, robin, lap_exact, h=0.1, amg="jacobi")
 
 
 @pytest.mark.parametrize("h", [0.1, 0.05])
@@ -201,3 +213,16 @@ def test_invalid_surfaces():
         cutcell3d.cut_cells(v, f, 0.0)
     with pytest.raises(ValueError, match="alpha"):
         bulk3d.solve(v, f, 0.0, 1.0, h=0.2)
+
+
+def test_geometric_interpolation_is_trilinear():
+    """P reproduces linear functions: coarse cell I is centred on fine cell 3(I - 1) + 1."""
+    geom = cutcell3d.cut_cells(*lobed(3), 0.1)
+    P, coarse, shape = multigrid3d.prolongation(geom.ijk, geom.shape)
+    assert shape == tuple((n - 2) // 3 + 4 for n in geom.shape)
+    fine_centre = geom.ijk + 0.5
+    coarse_centre = 3.0 * (coarse - 1) + 1.5
+    for linear in (np.ones(3), np.array([1.0, -2.0, 0.5])):
+        assert np.allclose(P @ (coarse_centre @ linear + 1.0), fine_centre @ linear + 1.0,
+                           rtol=0, atol=1e-12)
+    assert P.shape[1] == np.unique(P.indices).size  # only coarse cells reached
