@@ -154,9 +154,10 @@ def validated(vertices, faces, h):
     if not h > 0:
         raise ValueError(f"h must be positive, got {h}")
     edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
-    key = edges[:, 0] * len(v) + edges[:, 1]
-    back = edges[:, 1] * len(v) + edges[:, 0]
-    if np.unique(key).size != key.size or not np.all(np.isin(back, key)):
+    # closed and oriented: the directed edges are distinct and are their own reverses
+    key = np.sort(edges[:, 0] * len(v) + edges[:, 1])
+    back = np.sort(edges[:, 1] * len(v) + edges[:, 0])
+    if np.any(key[1:] == key[:-1]) or not np.array_equal(key, back):
         raise ValueError("the surface is not closed and consistently oriented")
     if signed_volume(v, f) <= 0:
         raise ValueError("the surface encloses a negative volume: its normals point inward")
