@@ -226,3 +226,29 @@ def test_geometric_interpolation_is_trilinear():
         assert np.allclose(P @ (coarse_centre @ linear + 1.0), fine_centre @ linear + 1.0,
                            rtol=0, atol=1e-12)
     assert P.shape[1] == np.unique(P.indices).size  # only coarse cells reached
+
+
+@pytest.mark.parametrize("h", [0.5, 0.25, 1.0 / 3.0, 0.2, 0.125])
+def test_octahedron_through_grid_corners(h):
+    """Vertices on grid corners, edges through them and along cell diagonals."""
+    v = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]],
+                 dtype=float)
+    f = np.array([[0, 2, 4], [2, 1, 4], [1, 3, 4], [3, 0, 4], [2, 0, 5], [1, 2, 5],
+                  [3, 1, 5], [0, 3, 5]])
+    geom = cutcell3d.cut_cells(v, f, h)
+    assert np.abs(closure(geom)).max() < 1e-14
+    assert abs(geom.fraction.sum() * h**3 - 4.0 / 3.0) < 1e-14
+    assert abs(geom.piece_area.sum() - 4.0 * np.sqrt(3.0)) < 1e-13
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_rotated_bodies_close(seed):
+    rng = np.random.default_rng(seed)
+    q, _ = np.linalg.qr(rng.standard_normal((3, 3)))
+    v, f = lobed(3)
+    v = v @ (q * np.sign(np.linalg.det(q))).T  # a rotation, orientation kept
+    h = rng.uniform(0.05, 0.2)
+    geom = cutcell3d.cut_cells(v, f, h)
+    assert np.abs(closure(geom)).max() < 1e-13
+    volume = cutcell3d.signed_volume(v, f)
+    assert abs(geom.fraction.sum() * h**3 - volume) < 1e-13 * volume
