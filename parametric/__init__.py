@@ -5,6 +5,11 @@
 shapely clipping of :mod:`.cutcell_shapely` as its reference), :mod:`.bulk` (the
 cut-cell Robin solve) and :mod:`.simulation` (one time step). Importing the package
 registers the solver as ``"parametric"``.
+
+The 3D cut-cell pressure of a closed triangulated body, used on its own so far:
+:mod:`.cutcell3d` (geometry; apertures from :mod:`.section3d`, boundary pieces from
+:mod:`.clip3d`), :mod:`.bulk3d` (the solve), :mod:`.multigrid3d` (its geometric
+hierarchy) and :mod:`.reconstruct3d` (vertex values).
 """
 
 from phasetumour.core.solvers import Solver, register
