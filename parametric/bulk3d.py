@@ -55,10 +55,10 @@ import scipy.sparse as sp
 from phasetumour.core.errors import SimulationError
 
 from . import multigrid3d
-from .cutcell3d import CutCells3D, cut_cells
+from .cutcell3d import CutCells3D, cut_cells, signed_volume
 from .reconstruct3d import reconstruct, vertex_normals
 
-__all__ = ["BulkSolution3D", "assemble", "solve", "default_h", "pcg"]
+__all__ = ["BulkSolution3D", "assemble", "solve", "default_h"]
 
 
 @dataclass
@@ -105,7 +105,6 @@ class BulkSolution3D:
 
 def default_h(vertices, faces):
     r"""Default cell size :math:`h = |\Omega|^{1/3}/25` (0.064 on a unit sphere)."""
-    from .cutcell3d import signed_volume
     return float(abs(signed_volume(vertices, faces)) ** (1.0 / 3.0) / 25.0)
 
 
@@ -167,33 +166,6 @@ def assemble(geometry, alpha, g, f=1.0):
     cols = np.concatenate([nb, a, np.arange(n)])
     A = sp.csr_matrix((np.concatenate([-h * ap, -h * ap, diag]), (rows, cols)), shape=(n, n))
     return A, b
-
-
-def pcg(A, b, preconditioner, tol, maxiter):
-    r"""Preconditioned CG from zero, stopping at :math:`\|r\| \le \mathrm{tol}\,\|b\|`.
-
-    Returns the solution, the iterations and the relative residual reached.
-    """
-    x = np.zeros_like(b)
-    r = b.copy()
-    nb = np.linalg.norm(b)
-    if nb == 0:
-        return x, 0, 0.0
-    z = preconditioner(r)
-    p = z.copy()
-    rz = r @ z
-    for it in range(1, maxiter + 1):
-        q = A @ p
-        step = rz / (p @ q)
-        x += step * p
-        r -= step * q
-        res = np.linalg.norm(r) / nb
-        if res <= tol:
-            return x, it, res
-        z = preconditioner(r)
-        rz, rz_old = r @ z, rz
-        p = z + (rz / rz_old) * p
-    return x, maxiter, res
 
 
 def _preconditioner(A, S, scale, amg, geom):
@@ -267,7 +239,8 @@ def solve(vertices, faces, alpha, g, f=1.0, h=None, tol=1e-10, small=0.25, maxit
     t2 = time.perf_counter()
     preconditioner = _preconditioner(A, S, scale, amg, geom)
     t3 = time.perf_counter()
-    y, iterations, residual = pcg(S, scale * b, preconditioner, tol, maxiter)
+    y, iterations, residual = multigrid3d.pcg(S, scale * b, preconditioner, tol,
+                                              maxiter)
     if not residual <= tol:
         raise SimulationError(f"3D bulk CG did not reach rtol={tol} in {maxiter} "
                               f"iterations (residual {residual:.3g})")

@@ -19,6 +19,8 @@ may use it); the coarsest level, at most ``max_coarse`` cells, is pseudo-inverte
 Galerkin product can be singular where a thin part of the body leaves more coarse cells
 active than the fine ones can tell apart.
 
+:func:`pcg` is the conjugate-gradient loop the solve runs with the V-cycle.
+
 Measured iteration counts and times against pyamg's Ruge–Stüben and smoothed
 aggregation are in docs/design.md §6.8.
 """
@@ -30,7 +32,7 @@ from pyamg.relaxation.smoothing import change_smoothers
 
 from .multigrid import coarse_size, interpolation
 
-__all__ = ["prolongation", "geometric_solver"]
+__all__ = ["prolongation", "geometric_solver", "pcg"]
 
 
 def prolongation(ijk, shape):
@@ -97,3 +99,30 @@ def geometric_solver(A, ijk, shape, max_coarse=50):
     change_smoothers(ml, presmoother=("gauss_seidel", {"sweep": "forward"}),
                      postsmoother=("gauss_seidel", {"sweep": "backward"}))
     return ml
+
+
+def pcg(A, b, preconditioner, tol, maxiter):
+    r"""Preconditioned CG from zero, stopping at :math:`\|r\| \le \mathrm{tol}\,\|b\|`.
+
+    Returns the solution, the iterations and the relative residual reached.
+    """
+    x = np.zeros_like(b)
+    r = b.copy()
+    nb = np.linalg.norm(b)
+    if nb == 0:
+        return x, 0, 0.0
+    z = preconditioner(r)
+    p = z.copy()
+    rz = r @ z
+    for it in range(1, maxiter + 1):
+        q = A @ p
+        step = rz / (p @ q)
+        x += step * p
+        r -= step * q
+        res = np.linalg.norm(r) / nb
+        if res <= tol:
+            return x, it, res
+        z = preconditioner(r)
+        rz, rz_old = r @ z, rz
+        p = z + (rz / rz_old) * p
+    return x, maxiter, res

@@ -8,6 +8,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 
 from parametric import bulk3d, clip3d, cutcell3d, multigrid3d
+from phasetumour.core.errors import SimulationError
 from parametric.reconstruct3d import reconstruct, reconstruct_reference, vertex_normals
 
 ALPHA = 0.5
@@ -213,6 +214,8 @@ def test_invalid_surfaces():
         cutcell3d.cut_cells(v, f, 0.0)
     with pytest.raises(ValueError, match="alpha"):
         bulk3d.solve(v, f, 0.0, 1.0, h=0.2)
+    with pytest.raises(SimulationError, match="did not reach"):
+        bulk3d.solve(v, f, ALPHA, 1.0, h=0.1, maxiter=2)
 
 
 def test_geometric_interpolation_is_trilinear():
