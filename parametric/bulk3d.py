@@ -82,9 +82,10 @@ class BulkSolution3D:
     boundary_u : ndarray
         :math:`u_\Gamma` at the centroid of each boundary piece.
     geometry : CutCells3D
-    geometry_seconds, assembly_seconds, setup_seconds, solve_seconds, reconstruction_seconds : float
-        Wall times of the geometry, the matrix, the AMG hierarchy, CG, and the vertex and
-        small-cell values.
+    geometry_seconds, assembly_seconds : float
+        Wall times of the geometry and of the matrix.
+    setup_seconds, solve_seconds, reconstruction_seconds : float
+        Wall times of the hierarchy, of CG, and of the vertex and small-cell values.
     """
 
     vertex_u: np.ndarray

@@ -44,7 +44,8 @@ def _basis(x, y, z, row):
 
 @jit
 def _robin_row(x, y, z, ex, ey, ez, s, row):
-    r"""The row of :math:`h\,(\partial_n q + q/\alpha)` at :math:`(x, y, z)`, :math:`s = h/\alpha`."""
+    r"""The row of :math:`h\,(\partial_n q + q/\alpha)` at :math:`(x, y, z)`, with
+    :math:`s = h/\alpha`."""
     _basis(x, y, z, row)
     for a in range(10):
         row[a] *= s
