@@ -255,3 +255,26 @@ def test_rotated_bodies_close(seed):
     assert np.abs(closure(geom)).max() < 1e-13
     volume = cutcell3d.signed_volume(v, f)
     assert abs(geom.fraction.sum() * h**3 - volume) < 1e-13 * volume
+
+
+def test_apertures_against_shapely():
+    """The column rule of section3d against shapely: the section's segments polygonised,
+    intersected with the squares of the plane's grid, on every third plane of each axis."""
+    shapely = pytest.importorskip("shapely")
+    from parametric import section3d
+    v, f = lobed(3)
+    h = 0.13
+    _, f, h, origin, shape = cutcell3d.validated(v, f, h)
+    q = (v - origin) / h
+    raw = section3d.apertures(q, f, shape)
+    for axis in range(3):
+        b, c = (axis + 1) % 3, (axis + 2) % 3
+        plane, p0, p1 = section3d.sections(q, f, axis)
+        for k in np.unique(plane)[::3]:
+            on = plane == k
+            lines = [shapely.LineString([a, e]) for a, e in zip(p0[on], p1[on])]
+            region = shapely.unary_union(list(shapely.get_parts(shapely.polygonize(lines))))
+            ib, ic = np.meshgrid(np.arange(shape[b]), np.arange(shape[c]), indexing="ij")
+            boxes = shapely.box(ib, ic, ib + 1, ic + 1)
+            area = shapely.area(shapely.intersection(region, boxes))
+            assert np.allclose(raw[axis][k], area, rtol=0, atol=1e-12)
