@@ -110,12 +110,10 @@ def test_clip_kernel_against_reference():
     v, f = lobed(3)
     q = (v - v.min(axis=0)) / 0.08 + 1.0
     a, b = clip3d.clip_triangles(q, f), clip3d.clip_triangles_reference(q, f)
-    for key in ("triangle", "cell", "count"):
-        assert np.array_equal(a[key], b[key])
-    for key in ("area", "centroid", "second"):
-        assert np.allclose(a[key], b[key], rtol=0, atol=1e-14)
-    valid = np.arange(9)[None, :] < a["count"][:, None]
-    assert np.allclose(a["vertices"][valid], b["vertices"][valid], rtol=0, atol=0)
+    for key in ("triangle", "cell", "count", "area", "centroid", "second"):
+        assert np.array_equal(a[key], b[key]), key  # bit for bit
+    valid = np.arange(9)[None, :] < a["count"][:, None]  # the reference pads with junk
+    assert np.array_equal(a["vertices"][valid], b["vertices"][valid])
 
 
 def test_reconstruct_kernel_against_reference():
