@@ -216,7 +216,8 @@ def test_a_killed_run_resumes_to_the_run_in_one_go(tmp_path, capsys):
             with h5py.File(path, "r", locking=False) as f:
                 if len(complete_snapshots(f)) >= 4:
                     break
-        except (OSError, KeyError, RuntimeError):  # read while the child writes
+        # read while the child writes: h5py may also give None for a group being written
+        except (OSError, KeyError, RuntimeError, AttributeError):
             pass
     child.send_signal(signal.SIGKILL)
     child.wait()
