@@ -54,10 +54,12 @@ def face_normals(X, F) -> np.ndarray:
 
 def _scatter(F, values, n):
     """Sum per-face values onto the three corners: ``out[j] = sum over faces at j``."""
-    out = np.zeros((n,) + values.shape[1:])
-    for k in range(3):
-        np.add.at(out, F[:, k], values)
-    return out
+    # bincount, not np.add.at: an order of magnitude faster on a few thousand faces
+    idx = np.asarray(F).T.ravel()
+    if values.ndim == 1:
+        return np.bincount(idx, weights=np.tile(values, 3), minlength=n)
+    return np.stack([np.bincount(idx, weights=np.tile(values[:, c], 3), minlength=n)
+                     for c in range(values.shape[1])], axis=1)
 
 
 def lumped_mass(X, F) -> np.ndarray:
@@ -208,7 +210,7 @@ def voronoi_areas(X, F) -> np.ndarray:
         va = (np.sum((X[i] - X[o]) ** 2, axis=1) / np.tan(ang[:, (k + 2) % 3])
               + np.sum((X[j] - X[o]) ** 2, axis=1) / np.tan(ang[:, (k + 1) % 3])) / 8.0
         va = np.where(obtuse, np.where(ang[:, k] > 0.5 * np.pi, 0.5 * ar, 0.25 * ar), va)
-        np.add.at(out, o, va)
+        out += np.bincount(o, weights=va, minlength=len(X))
     return out
 
 

@@ -1,0 +1,93 @@
+r"""Self-intersection of a closed triangulated surface (docs/design.md §6.9).
+
+The parametric front cannot change topology: a surface about to cross itself stops the
+run (:class:`phasetumour.core.errors.SimulationError`), as a crossing polygon does in 2D.
+Two signs are checked:
+
+* :func:`inverted_faces`: triangles whose normal turned by more than 90° in one step,
+  a local fold (neighbouring triangles overlap; they share vertices, so the pair test
+  below does not see it);
+* :func:`self_intersections`: pairs of triangles sharing no vertex that intersect. The
+  broad phase pairs triangles whose centroids are closer than the longest edge plus the
+  largest centroid-to-corner distance (``scipy.spatial.cKDTree``); the narrow phase tests
+  each of the six edges of a pair against the other triangle (Möller–Trumbore), which
+  finds every transversal intersection.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from . import surface
+
+__all__ = ["inverted_faces", "self_intersections", "check_surface"]
+
+
+def inverted_faces(X_old, X_new, F) -> np.ndarray:
+    """Indices of the triangles whose normal reversed between ``X_old`` and ``X_new``."""
+    n0 = surface.face_vectors(X_old, F)
+    n1 = surface.face_vectors(X_new, F)
+    return np.flatnonzero(np.einsum("ij,ij->i", n0, n1) <= 0.0)
+
+
+def _segment_hits(P, Q, A, B, C, eps=1e-12):
+    """Whether segments ``PQ`` meet triangles ``ABC`` (row by row), closed sets: a
+    crossing exactly through an edge of a triangle (as when two parts of a symmetric
+    mesh meet) counts; segments parallel to the triangle's plane are left to the other
+    edges of the pair."""
+    d = Q - P
+    e1, e2 = B - A, C - A
+    h = np.cross(d, e2)
+    det = np.einsum("ij,ij->i", e1, h)
+    ok = np.abs(det) > eps * np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1) \
+        * np.linalg.norm(d, axis=1)
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = P - A
+    u = inv * np.einsum("ij,ij->i", s, h)
+    q = np.cross(s, e1)
+    v = inv * np.einsum("ij,ij->i", d, q)
+    t = inv * np.einsum("ij,ij->i", e2, q)
+    tol = 1e-12
+    return ok & (u >= -tol) & (v >= -tol) & (u + v <= 1 + tol) & (t >= -tol) & (t <= 1 + tol)
+
+
+def self_intersections(X, F) -> np.ndarray:
+    """Pairs ``(K, 2)`` of intersecting triangles that share no vertex (empty if none)."""
+    X = np.asarray(X, dtype=float)
+    F = np.asarray(F)
+    if not np.all(np.isfinite(X)):
+        return np.array([[0, 0]])
+    cen = X[F].mean(axis=1)
+    reach = np.linalg.norm(X[F] - cen[:, None, :], axis=2).max()
+    pairs = cKDTree(cen).query_pairs(2.0 * reach, output_type="ndarray")
+    if len(pairs) == 0:
+        return np.empty((0, 2), dtype=np.int64)
+    f, g = pairs[:, 0], pairs[:, 1]
+    share = (F[f][:, :, None] == F[g][:, None, :]).any(axis=(1, 2))
+    f, g = f[~share], g[~share]
+    hit = np.zeros(f.size, dtype=bool)
+    for s, t in ((f, g), (g, f)):
+        A, B, C = X[F[t, 0]], X[F[t, 1]], X[F[t, 2]]
+        for k in range(3):
+            hit |= _segment_hits(X[F[s, k]], X[F[s, (k + 1) % 3]], A, B, C)
+    return np.stack((f[hit], g[hit]), axis=1)
+
+
+def check_surface(X, F, t: float, X_old=None) -> None:
+    """Raise :class:`~phasetumour.core.errors.SimulationError` naming the time ``t`` if
+    the surface folds (against ``X_old``, same triangles) or intersects itself."""
+    from phasetumour.core.errors import SimulationError
+
+    if X_old is not None:
+        bad = inverted_faces(X_old, X, F)
+        if bad.size:
+            raise SimulationError(
+                f"the front folds at t = {t:.6g}: {bad.size} triangle(s) turned over; "
+                "the parametric solver cannot change topology (use the phase-field solver)")
+    hits = self_intersections(X, F)
+    if len(hits):
+        raise SimulationError(
+            f"the front would intersect itself at t = {t:.6g} ({len(hits)} pair(s) of "
+            "triangles cross); the parametric solver cannot change topology "
+            "(use the phase-field solver)")
