@@ -73,6 +73,7 @@ def _first_free(faces_of_op, nfaces):
     used = np.zeros(nfaces, dtype=bool)
     keep = []
     for k, fs in enumerate(faces_of_op):
+        fs = list(fs)
         if not used[fs].any():
             used[fs] = True
             keep.append(k)

@@ -292,8 +292,30 @@ def icosphere(level: int, radius: float = 1.0, center=(0.0, 0.0, 0.0)):
     return radius * X + np.asarray(center, dtype=float), F
 
 
-def ellipsoid(level: int, axes=(1.0, 0.5, 1.0)):
-    r"""The ellipsoid :math:`x^2/a^2 + y^2/b^2 + z^2/c^2 = 1`: an icosphere scaled along
-    the axes (the paper's :math:`\Gamma(0)` is ``axes = (1, 0.5, 1)``)."""
+def ellipsoid(level: int, axes=(1.0, 0.5, 1.0), relax: int | None = None):
+    r"""The ellipsoid :math:`x^2/a^2 + y^2/b^2 + z^2/c^2 = 1` (the paper's
+    :math:`\Gamma(0)` is ``axes = (1, 0.5, 1)``), vertices on it.
+
+    An icosphere scaled along the axes, then ``relax`` sweeps of tangential Laplacian
+    smoothing, each vertex moved half way to the mean of its neighbours in the
+    ellipsoid's tangent plane and scaled back onto it along the ray from the centre:
+    scaling alone squeezes the triangles along the short axis (smallest angle 29°, edge
+    ratio 2.4 at ``level = 3``); after the default ``15 * 2**level`` sweeps the smallest
+    angle is 50° at levels 2 and 3, 45° at level 4.
+    """
     X, F = icosphere(level)
-    return X * np.asarray(axes, dtype=float), F
+    ax = np.asarray(axes, dtype=float)
+    X = X * ax
+    E = edges(F)
+    i = np.concatenate((E[:, 0], E[:, 1]))
+    k = np.concatenate((E[:, 1], E[:, 0]))
+    deg = np.bincount(i, minlength=len(X))[:, None]
+    for _ in range(15 * 2 ** int(level) if relax is None else int(relax)):
+        mean = np.stack([np.bincount(i, weights=X[k, c], minlength=len(X))
+                         for c in range(3)], axis=1) / deg
+        n = X / ax ** 2
+        n /= np.linalg.norm(n, axis=1)[:, None]
+        d = 0.5 * (mean - X)
+        X = X + d - np.einsum("ij,ij->i", d, n)[:, None] * n
+        X /= np.sqrt(np.sum((X / ax) ** 2, axis=1))[:, None]
+    return X, F
