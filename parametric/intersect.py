@@ -7,11 +7,15 @@ Two signs are checked:
 * :func:`inverted_faces`: triangles whose normal turned by more than 90° in one step,
   a local fold (neighbouring triangles overlap; they share vertices, so the pair test
   below does not see it);
-* :func:`self_intersections`: pairs of triangles sharing no vertex that intersect. The
-  broad phase pairs triangles whose centroids are closer than the longest edge plus the
-  largest centroid-to-corner distance (``scipy.spatial.cKDTree``); the narrow phase tests
-  each of the six edges of a pair against the other triangle (Möller–Trumbore), which
-  finds every transversal intersection.
+* :func:`self_intersections`: pairs of triangles sharing no vertex that intersect. Two
+  triangles can meet only if their centroids are closer than the sum of their reaches
+  :math:`r_i` (largest centroid-to-corner distance), hence closer than
+  :math:`2\max(r_f, r_g)`. The broad phase (``scipy.spatial.cKDTree``) takes all pairs
+  closer than :math:`2\bar r`, :math:`\bar r` 1.25 times the median reach, and adds for each
+  of the few triangles with :math:`r_f > \bar r` the centroids within :math:`2r_f`, so
+  long triangles do not enlarge every search; then the bounding boxes must overlap. The narrow phase
+  tests each of the six edges of a pair against the other triangle (Möller–Trumbore),
+  which finds every transversal intersection.
 """
 
 from __future__ import annotations
@@ -58,12 +62,28 @@ def self_intersections(X, F) -> np.ndarray:
     F = np.asarray(F)
     if not np.all(np.isfinite(X)):
         return np.array([[0, 0]])
-    cen = X[F].mean(axis=1)
-    reach = np.linalg.norm(X[F] - cen[:, None, :], axis=2).max()
-    pairs = cKDTree(cen).query_pairs(2.0 * reach, output_type="ndarray")
-    if len(pairs) == 0:
-        return np.empty((0, 2), dtype=np.int64)
-    f, g = pairs[:, 0], pairs[:, 1]
+    T = X[F]
+    cen = T.mean(axis=1)
+    reach = np.linalg.norm(T - cen[:, None, :], axis=2).max(axis=1)
+    tree = cKDTree(cen)
+    rbar = 1.25 * np.median(reach)
+    pairs = tree.query_pairs(2.0 * rbar, output_type="ndarray")
+    big = np.flatnonzero(reach > rbar)
+    balls = tree.query_ball_point(cen[big], 2.0 * reach[big]) if big.size else []
+    sizes = np.fromiter(map(len, balls), dtype=np.int64, count=len(balls))
+    bf = np.repeat(big, sizes)
+    bg = np.concatenate([np.asarray(b, dtype=np.int64) for b in balls]) if big.size \
+        else np.empty(0, dtype=np.int64)
+    # keep each pair once: query_pairs has those closer than 2 rbar; of two long
+    # triangles that both find each other, the smaller index keeps the pair
+    dist = np.linalg.norm(cen[bf] - cen[bg], axis=1)
+    found_back = (reach[bg] > rbar) & (dist <= 2.0 * reach[bg])
+    once = (dist >= 2.0 * rbar) & (~found_back | (bf < bg))
+    f = np.concatenate((pairs[:, 0], bf[once]))
+    g = np.concatenate((pairs[:, 1], bg[once]))
+    lo, hi = T.min(axis=1), T.max(axis=1)
+    box = np.all((lo[f] <= hi[g]) & (lo[g] <= hi[f]), axis=1)
+    f, g = f[box], g[box]
     share = (F[f][:, :, None] == F[g][:, None, :]).any(axis=(1, 2))
     f, g = f[~share], g[~share]
     hit = np.zeros(f.size, dtype=bool)

@@ -135,10 +135,17 @@ def cotangent_matrix(X, F) -> sp.csr_matrix:
 
 
 def edges(F) -> np.ndarray:
-    """Unique undirected edges ``(E, 2)``, each with its smaller vertex first."""
-    F = np.asarray(F)
-    e = np.concatenate((F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]))
-    return np.unique(np.sort(e, axis=1), axis=0)
+    """Unique undirected edges ``(E, 2)`` of a closed, consistently oriented surface,
+    each with its smaller vertex first, sorted."""
+    F = np.asarray(F, dtype=np.int64)
+    a = F.ravel()
+    b = F[:, [1, 2, 0]].ravel()
+    # each undirected edge is two half-edges; keep the one running from small to large
+    # (a closed oriented surface has exactly one), no sort needed
+    keep = a < b
+    n = int(F.max()) + 1
+    key = np.sort(a[keep] * n + b[keep])
+    return np.stack((key // n, key % n), axis=1)
 
 
 def edge_lengths(X, F) -> np.ndarray:
