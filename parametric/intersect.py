@@ -57,7 +57,8 @@ def _segment_hits(P, Q, A, B, C, eps=1e-12):
 
 
 def self_intersections(X, F) -> np.ndarray:
-    """Pairs ``(K, 2)`` of intersecting triangles that share no vertex (empty if none)."""
+    """Pairs ``(K, 2)`` of intersecting triangles that share no vertex, each with its
+    smaller index first (empty if none)."""
     X = np.asarray(X, dtype=float)
     F = np.asarray(F)
     if not np.all(np.isfinite(X)):
@@ -91,7 +92,8 @@ def self_intersections(X, F) -> np.ndarray:
         A, B, C = X[F[t, 0]], X[F[t, 1]], X[F[t, 2]]
         for k in range(3):
             hit |= _segment_hits(X[F[s, k]], X[F[s, (k + 1) % 3]], A, B, C)
-    return np.stack((f[hit], g[hit]), axis=1)
+    out = np.stack((f[hit], g[hit]), axis=1)
+    return np.sort(out, axis=1)
 
 
 def check_surface(X, F, t: float, X_old=None) -> None:
