@@ -145,6 +145,30 @@ def test_oblate_spheroid_curvature_flow_keeps_quality_and_balances_volume():
     assert {"collapse", "split", "flip", "smooth", "dV_smooth"} <= set(front.counters)
 
 
+def test_lopsided_growth_remeshes_and_keeps_quality():
+    # the paper's parameters (Q = 1.25, alpha = 1, gamma = 0.1, dt = 5e-3, h ~ 0.12) with a
+    # prescribed u growing the +x side three times faster than the -x side: edges
+    # stretch there (splits) and crowd on the other side (collapses)
+    Q, alpha, gamma, dt = 1.25, 1.0, 0.1, 5e-3
+    X, F = surface.ellipsoid(3)
+    front = surface_evolve.SurfaceFront(X, F, alpha, gamma, dt, check_every=10)
+    v0, min_angle, ratio = front.volume(), 90.0, 1.0
+    while front.t < 0.6 - 1e-12:
+        R, c = front.radius(), front.X[:, 0].mean()
+        front.advance(alpha * (Q - R / 3) * (1 + 0.5 * (front.X[:, 0] - c) / R))
+        q = surface.quality(front.X, front.F)
+        min_angle, ratio = min(min_angle, q["min_angle"]), max(ratio, q["edge_ratio"])
+    c = front.counters
+    dv = front.volume() - v0
+    assert dv > 2 * v0
+    assert c["split"] > 20 and c["collapse"] > 5
+    assert min_angle > 30.0 and ratio < 3.0
+    # what remeshing cost the volume, every operation counted with its absolute value
+    assert sum(v for k, v in c.items() if k.startswith("absdV_")) < 2e-3 * dv
+    # the rest is the steps' own flux sum_j M_j V_j dt (first order in dt: 0.4 % here)
+    assert (dv - front.remesh_volume_change()) / c["flux"] == pytest.approx(1, abs=1e-2)
+
+
 # --------------------------------------------------------------------------- remeshing
 
 
