@@ -23,6 +23,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from phasetumour.core.errors import SimulationError
+
 from . import surface
 
 __all__ = ["inverted_faces", "self_intersections", "check_surface"]
@@ -99,7 +101,6 @@ def self_intersections(X, F) -> np.ndarray:
 def check_surface(X, F, t: float, X_old=None) -> None:
     """Raise :class:`~phasetumour.core.errors.SimulationError` naming the time ``t`` if
     the surface folds (against ``X_old``, same triangles) or intersects itself."""
-    from phasetumour.core.errors import SimulationError
 
     if X_old is not None:
         bad = inverted_faces(X_old, X, F)

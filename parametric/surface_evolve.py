@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from phasetumour.core.errors import SimulationError
+
 from . import intersect, remesh, surface, surface_front
 
 __all__ = ["SurfaceFront"]
@@ -84,7 +86,6 @@ class SurfaceFront:
                                            method=self.method, rtol=1e-10)
         t_new = self.t + self.dt
         if not np.all(np.isfinite(X_new)):
-            from phasetumour.core.errors import SimulationError
             raise SimulationError(f"the front is not finite at t = {t_new:.6g}")
         full = self.check_every > 0 and (self.steps + 1) % self.check_every == 0
         if full:

@@ -28,7 +28,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import cg, splu
 
-from . import surface
+from phasetumour.core.errors import SimulationError
+
+from . import surface, surface_shapes
 
 __all__ = ["front_matrix", "surface_step", "step_curvature", "normal_velocity"]
 
@@ -59,7 +61,6 @@ def _solve(K, rhs, x0, method, rtol):
         out[:, k], info = cg(K, rhs[:, k], x0=x0[:, k], rtol=rtol, atol=0.0, M=pre,
                              maxiter=500)
         if info != 0:
-            from phasetumour.core.errors import SimulationError
             raise SimulationError(f"front CG did not converge (info {info})")
     return out
 
@@ -155,7 +156,7 @@ def _benchmark(levels=(3, 4, 5), b=0.1, dt=5e-3, repeats=5):
 
     out = {}
     for level in levels:
-        X, F = surface.icosphere(level)
+        X, F = surface_shapes.icosphere(level)
         times = []
         for method in ("splu", "cg"):
             start = time.perf_counter()

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from parametric import intersect, remesh, surface, surface_evolve, surface_front
+from parametric import intersect, remesh, surface, surface_evolve, surface_front, surface_shapes
 from phasetumour.core.errors import SimulationError
 
 
@@ -19,7 +19,7 @@ def euler_characteristic(X, F):
 def test_sphere_area_volume_converge_at_order_two():
     h, err_a, err_v = [], [], []
     for level in (2, 3, 4):
-        X, F = surface.icosphere(level, radius=1.5, center=(0.3, -0.2, 0.1))
+        X, F = surface_shapes.icosphere(level, radius=1.5, center=(0.3, -0.2, 0.1))
         h.append(surface.edge_lengths(X, F).mean())
         err_a.append(abs(surface.area(X, F) / (4 * np.pi * 1.5**2) - 1))
         err_v.append(abs(surface.volume(X, F) / (4 * np.pi * 1.5**3 / 3) - 1))
@@ -35,7 +35,7 @@ def test_sphere_curvature_converges_to_minus_two_over_r():
     R = 2.0
     errors = []
     for level in (2, 3, 4):
-        X, F = surface.icosphere(level, radius=R)
+        X, F = surface_shapes.icosphere(level, radius=R)
         k = surface.curvature(X, F)
         errors.append(np.abs(k + 2 / R).max() * R / 2)
         # the curvature vector points inward (kappa < 0 with nu outward)
@@ -46,7 +46,7 @@ def test_sphere_curvature_converges_to_minus_two_over_r():
 
 
 def test_weighted_normals_are_the_papers():
-    X, F = surface.ellipsoid(2)
+    X, F = surface_shapes.ellipsoid(2)
     w = surface.vertex_normals(X, F)
     # M_j omega_j = (1/3) sum of the area vectors of the triangles at j
     Mw = surface.lumped_mass(X, F)[:, None] * w
@@ -60,7 +60,7 @@ def test_weighted_normals_are_the_papers():
 
 
 def test_cotangent_matrix_is_symmetric_semidefinite_with_constants_in_kernel():
-    X, F = surface.ellipsoid(2)
+    X, F = surface_shapes.ellipsoid(2)
     A = surface.cotangent_matrix(X, F)
     assert abs(A - A.T).max() < 1e-13
     assert np.abs(A @ np.ones(len(X))).max() < 1e-12
@@ -79,7 +79,7 @@ def test_cotangent_matrix_is_symmetric_semidefinite_with_constants_in_kernel():
 def test_curvature_flow_of_a_sphere():
     # u = 0: R^2 = R0^2 - 4 b t, to 60 % of the extinction time
     b, dt = 1.0, 5e-4
-    X, F = surface.icosphere(4)
+    X, F = surface_shapes.icosphere(4)
     R0sq = (3 * surface.volume(X, F) / (4 * np.pi)) ** (2 / 3)
     t, worst = 0.0, 0.0
     while t < 0.6 * R0sq / (4 * b):
@@ -91,7 +91,7 @@ def test_curvature_flow_of_a_sphere():
 
 
 def test_splu_and_cg_agree():
-    X, F = surface.ellipsoid(2)
+    X, F = surface_shapes.ellipsoid(2)
     u = 1.0 + X[:, 0]
     a = surface_front.surface_step(X, F, u, 0.7, 0.3, 1e-2, method="splu")
     c = surface_front.surface_step(X, F, u, 0.7, 0.3, 1e-2, method="cg", rtol=1e-13)
@@ -104,7 +104,7 @@ def test_splu_and_cg_agree():
 def test_radial_growth_law():
     # beta = 0, b = gamma, u = alpha (Q - R/3): a sphere obeys R' = Q - R/3 - 2 gamma / R
     Q, alpha, gamma, dt = 1.25, 1.0, 0.1, 1e-2
-    X, F = surface.icosphere(4)
+    X, F = surface_shapes.icosphere(4)
     front = surface_evolve.SurfaceFront(X, F, alpha, gamma, dt, check_every=10)
     R0 = front.radius()
     while front.t < 0.5 - 1e-12:
@@ -118,7 +118,7 @@ def test_radial_growth_law():
 def test_oblate_spheroid_curvature_flow_keeps_quality_and_balances_volume():
     # the paper's Gamma(0), b = 1, dt = 2.5e-4, to t = 0.09 (about 60 % of its life)
     b, dt, T = 1.0, 2.5e-4, 0.09
-    X, F = surface.ellipsoid(3, (1.0, 0.5, 1.0))
+    X, F = surface_shapes.ellipsoid(3, (1.0, 0.5, 1.0))
     front = surface_evolve.SurfaceFront(X, F, 1.0, b, dt, check_every=10)
 
     def flux():
@@ -150,7 +150,7 @@ def test_lopsided_growth_remeshes_and_keeps_quality():
     # prescribed u growing the +x side three times faster than the -x side: edges
     # stretch there (splits) and crowd on the other side (collapses)
     Q, alpha, gamma, dt = 1.25, 1.0, 0.1, 5e-3
-    X, F = surface.ellipsoid(3)
+    X, F = surface_shapes.ellipsoid(3)
     front = surface_evolve.SurfaceFront(X, F, alpha, gamma, dt, check_every=10)
     v0, min_angle, ratio = front.volume(), 90.0, 1.0
     while front.t < 0.6 - 1e-12:
@@ -173,7 +173,7 @@ def test_lopsided_growth_remeshes_and_keeps_quality():
 
 
 def test_splits_lift_the_midpoints_onto_the_sphere():
-    X, F = surface.icosphere(2)
+    X, F = surface_shapes.icosphere(2)
     X2, F2, (lab,), k = remesh.split_edges(X, F, 0.0, values=(np.arange(len(X), dtype=float),))
     assert k > 0 and len(X2) == len(X) + k and euler_characteristic(X2, F2) == 2
     remesh.edge_faces(F2)  # still a closed oriented manifold
@@ -184,7 +184,7 @@ def test_splits_lift_the_midpoints_onto_the_sphere():
 
 
 def test_collapses_keep_a_manifold():
-    X, F = surface.icosphere(3)
+    X, F = surface_shapes.icosphere(3)
     X2, F2, _, k = remesh.collapse_edges(X, F, 0.2, 1.0)
     assert k > 20 and len(X2) == len(X) - k and len(F2) == len(F) - 2 * k
     assert euler_characteristic(X2, F2) == 2
@@ -193,7 +193,7 @@ def test_collapses_keep_a_manifold():
 
 
 def test_flips_repair_a_non_delaunay_mesh():
-    X, F = surface.icosphere(3)
+    X, F = surface_shapes.icosphere(3)
     E = remesh.edge_faces(F)
     # turn 40 disjoint edges the wrong way
     F_bad = F.copy()
@@ -215,7 +215,7 @@ def test_flips_repair_a_non_delaunay_mesh():
 
 
 def test_smoothing_stays_on_the_surface():
-    X, F = surface.ellipsoid(3, relax=0)
+    X, F = surface_shapes.ellipsoid(3, relax=0)
     Y = remesh.smooth(X, F)
     level = np.sum((Y / np.array([1.0, 0.5, 1.0])) ** 2, axis=1)
     moved = np.linalg.norm(Y - X, axis=1).max()
@@ -228,7 +228,7 @@ def test_smoothing_stays_on_the_surface():
 
 
 def test_self_intersection_of_a_folded_surface():
-    X, F = surface.icosphere(3)
+    X, F = surface_shapes.icosphere(3)
     assert len(intersect.self_intersections(X, F)) == 0
     intersect.check_surface(X, F, 0.0, X_old=X)
     Y = X.copy()
@@ -242,7 +242,7 @@ def test_self_intersection_of_a_folded_surface():
 
 
 def test_a_front_pushed_through_itself_stops_keeping_the_last_state():
-    X, F = surface.icosphere(2)
+    X, F = surface_shapes.icosphere(2)
     front = surface_evolve.SurfaceFront(X, F, 1.0, 0.0, 1.0, remesh_every=0)
     u = np.where(X[:, 2] > 0.5, -2.5, 0.0)  # the top sinks through the bottom in one step
     before = front.X.copy()
@@ -253,7 +253,7 @@ def test_a_front_pushed_through_itself_stops_keeping_the_last_state():
 
 def test_broad_phase_finds_every_crossing_pair():
     # against all pairs, on a fold with a few long triangles
-    X, F = surface.icosphere(2)
+    X, F = surface_shapes.icosphere(2)
     Y = X.copy()
     cap = Y[:, 2] > 0.3
     Y[cap] -= (0.05, 0.03, 1.8)
