@@ -14,7 +14,12 @@ each step it
    or shrinkage, so the number of vertices stays about constant;
 3. accumulates the operations' counts and volume changes in :attr:`counters`, and
    :math:`\int\!\oint V\,dA\,dt` (the step's own :math:`\sum_j M_j V_j \Delta t`) for the
-   volume balance.
+   volume balance;
+4. keeps the Robin curvature data :attr:`kappa` of the step
+   (:func:`parametric.surface_front.step_curvature`, computed before remeshing and
+   carried through it as in 2D; the smoothing's small tangential moves do not
+   re-interpolate it). Before the first step it is the geometric
+   :func:`parametric.surface.curvature` of :math:`\Gamma_h^0`.
 """
 
 from __future__ import annotations
@@ -66,6 +71,8 @@ class SurfaceFront:
         self.volume0 = surface.volume(self.X, self.F)
         #: operation counts, their volume changes, and the integrated flux
         self.counters = {"flux": 0.0}
+        #: vertex curvature for the next Robin condition (-2/R on a sphere)
+        self.kappa = surface.curvature(self.X, self.F)
 
     @property
     def target(self) -> float:
@@ -96,10 +103,16 @@ class SurfaceFront:
         V = surface_front.normal_velocity(self.X, X_new, self.F, self.dt)
         M = surface.lumped_mass(self.X, self.F)
         self.counters["flux"] += float(np.dot(M, V)) * self.dt
+        if self.b > 0:
+            self.kappa = surface_front.step_curvature(self.X, X_new, self.F, u, self.alpha,
+                                                      self.b, self.dt)
+        else:  # kappa does not enter the model (beta = 0): the geometric one, for reports
+            self.kappa = surface.curvature(X_new, self.F)
         self.X, self.t, self.steps = X_new, t_new, self.steps + 1
         if self.remesh_every and self.steps % self.remesh_every == 0:
-            self.X, self.F, _, _ = remesh.remesh(self.X, self.F, self.target, band=self.band,
-                                                 counters=self.counters)
+            self.X, self.F, (self.kappa,), _ = remesh.remesh(
+                self.X, self.F, self.target, band=self.band, values=(self.kappa,),
+                counters=self.counters)
 
     def remesh_volume_change(self) -> float:
         """Signed volume change caused by all remeshing operations so far."""

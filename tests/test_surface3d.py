@@ -77,12 +77,13 @@ def test_cotangent_matrix_is_symmetric_semidefinite_with_constants_in_kernel():
 
 
 def test_curvature_flow_of_a_sphere():
-    # u = 0: R^2 = R0^2 - 4 b t, to 60 % of the extinction time
-    b, dt = 1.0, 5e-4
+    # u = 0: R^2 = R0^2 - 4 b t, to half the extinction time (0.6 % measured; first order
+    # in dt, 0.7 % per 1e-3, plus 0.2 % from the mesh)
+    b, dt = 1.0, 1e-3
     X, F = surface_shapes.icosphere(4)
     R0sq = (3 * surface.volume(X, F) / (4 * np.pi)) ** (2 / 3)
     t, worst = 0.0, 0.0
-    while t < 0.6 * R0sq / (4 * b):
+    while t < 0.5 * R0sq / (4 * b):
         X = surface_front.surface_step(X, F, 0.0, 1.0, b, dt, method="cg", rtol=1e-10)
         t += dt
         Rsq = (3 * surface.volume(X, F) / (4 * np.pi)) ** (2 / 3)
@@ -113,6 +114,9 @@ def test_radial_growth_law():
                     atol=1e-12)
     assert front.radius() == pytest.approx(ode.y[0, -1], rel=2e-3)
     assert front.radius() > 1.3
+    # the step's curvature data: -2/R on average (the lumped mass is not the Voronoi area)
+    assert np.mean(front.kappa) == pytest.approx(-2 / front.radius(), rel=2e-2)
+    assert len(front.kappa) == len(front.X)
 
 
 def test_oblate_spheroid_curvature_flow_keeps_quality_and_balances_volume():
