@@ -252,15 +252,17 @@ def remesh(X, F, target: float, *, band=(0.6, 1.5), values=(), sweeps: int = 1,
     """Collapse, split, flip and smooth once; record what each did in ``counters``.
 
     ``counters`` (updated in place if given) accumulates, per operation ``op`` in
-    ``("collapse", "split", "flip", "smooth")``, the number ``op`` and the signed volume
-    change ``dV_op`` and its absolute value ``absdV_op``, each measured as the change of
-    :func:`parametric.surface.volume` across that operation's pass.
+    ``("collapse", "split", "flip", "smooth")``, the number ``op``, the signed volume
+    change ``dV_op`` and ``absdV_op``, the sum over passes of its absolute value, each
+    measured as the change of :func:`parametric.surface.volume` across that operation's
+    pass (the operations of one pass touch disjoint triangles).
 
     Returns
     -------
     X, F : ndarray
     values : list of ndarray
-        Per-vertex data carried along (linear at splits, mean at collapses).
+        Per-vertex data carried along (linear at splits, mean at collapses; the
+        smoothing's tangential moves, a fraction of an edge, leave them as they are).
     counters : dict
     """
     lo, hi = band
