@@ -105,6 +105,8 @@ def flip_edges(X, F, *, max_dihedral: float = 0.35):
     cand = cand[ok]
     sel = cand[_first_free([(E["f0"][k], E["f1"][k]) for k in cand], len(F))] if cand.size \
         else cand
+    # two flips must not make the same new edge (possible only around a valence-3 pair)
+    sel = sel[np.unique(new[sel], return_index=True)[1]]
     F[E["f0"][sel]] = np.stack((a[sel], d[sel], c[sel]), axis=1)
     F[E["f1"][sel]] = np.stack((b[sel], c[sel], d[sel]), axis=1)
     return F, int(sel.size)
