@@ -44,14 +44,14 @@ def _segment_hits(P, Q, A, B, C, eps=1e-12):
     edges of the pair."""
     d = Q - P
     e1, e2 = B - A, C - A
-    h = np.cross(d, e2)
+    h = surface.cross(d, e2)
     det = np.einsum("ij,ij->i", e1, h)
     ok = np.abs(det) > eps * np.linalg.norm(e1, axis=1) * np.linalg.norm(e2, axis=1) \
         * np.linalg.norm(d, axis=1)
     inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
     s = P - A
     u = inv * np.einsum("ij,ij->i", s, h)
-    q = np.cross(s, e1)
+    q = surface.cross(s, e1)
     v = inv * np.einsum("ij,ij->i", d, q)
     t = inv * np.einsum("ij,ij->i", e2, q)
     tol = 1e-12

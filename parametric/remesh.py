@@ -65,7 +65,7 @@ def _lift(X, N, a, b):
 
 def _angle(X, o, i, j):
     e1, e2 = X[i] - X[o], X[j] - X[o]
-    return np.arctan2(np.linalg.norm(np.cross(e1, e2), axis=1), np.einsum("ij,ij->i", e1, e2))
+    return np.arctan2(np.linalg.norm(surface.cross(e1, e2), axis=1), np.einsum("ij,ij->i", e1, e2))
 
 
 def _first_free(faces_of_op, nfaces):
@@ -98,8 +98,8 @@ def flip_edges(X, F, *, max_dihedral: float = 0.35):
     new = np.minimum(c, d) * n + np.maximum(c, d)
     cand = cand[[new[k] not in existing for k in cand]]
     # the two new triangles must face the way the old pair did
-    n1 = np.cross(X[d[cand]] - X[a[cand]], X[c[cand]] - X[a[cand]])
-    n2 = np.cross(X[c[cand]] - X[b[cand]], X[d[cand]] - X[b[cand]])
+    n1 = surface.cross(X[d[cand]] - X[a[cand]], X[c[cand]] - X[a[cand]])
+    n2 = surface.cross(X[c[cand]] - X[b[cand]], X[d[cand]] - X[b[cand]])
     ref = nu[E["f0"][cand]] + nu[E["f1"][cand]]
     ok = (np.einsum("ij,ij->i", n1, ref) > 0) & (np.einsum("ij,ij->i", n2, ref) > 0)
     cand = cand[ok]
@@ -181,7 +181,7 @@ def collapse_edges(X, F, short: float, long: float, values=(), *, min_cos: float
         T[T == b] = a
         Y = X[T]
         Y[T == a] = P
-        nn = np.cross(Y[:, 1] - Y[:, 0], Y[:, 2] - Y[:, 0])
+        nn = surface.cross(Y[:, 1] - Y[:, 0], Y[:, 2] - Y[:, 0])
         nn /= np.linalg.norm(nn, axis=1)[:, None] + 1e-300
         if np.any(np.einsum("ij,ij->i", nn, nu[others]) < min_cos):
             continue
@@ -227,9 +227,9 @@ def smooth(X, F, relax: float = 0.5):
     delta -= np.einsum("ij,ij->i", delta, N)[:, None] * N
     # a tangent frame (e1, e2) at every vertex
     helper = np.where(np.abs(N[:, [0]]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    e1 = np.cross(N, helper)
+    e1 = surface.cross(N, helper)
     e1 /= np.linalg.norm(e1, axis=1)[:, None]
-    e2 = np.cross(N, e1)
+    e2 = surface.cross(N, e1)
     r = X[k] - X[i]
     x, y, h = (np.einsum("ij,ij->i", r, e1[i]), np.einsum("ij,ij->i", r, e2[i]),
                np.einsum("ij,ij->i", r, N[i]))

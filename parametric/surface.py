@@ -18,10 +18,18 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = [
-    "face_vectors", "face_areas", "face_normals", "lumped_mass", "vertex_normals",
+    "cross", "face_vectors", "face_areas", "face_normals", "lumped_mass", "vertex_normals",
     "unit_normals", "voronoi_areas", "cotangent_matrix", "edges", "edge_lengths", "area", "volume",
-    "curvature_vector", "curvature", "angles", "quality",
+    "curvature_vector", "curvature", "curvature_integral", "angles", "quality",
 ]
+
+
+def cross(a, b) -> np.ndarray:
+    """Row-wise cross product of two ``(n, 3)`` arrays (``np.cross`` without its
+    axis handling, which costs more than the products on a few thousand rows)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
+    return np.stack((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0), axis=1)
 
 
 def face_vectors(X, F) -> np.ndarray:
@@ -39,7 +47,7 @@ def face_vectors(X, F) -> np.ndarray:
     """
     X = np.asarray(X, dtype=float)
     a, b, c = X[F[:, 0]], X[F[:, 1]], X[F[:, 2]]
-    return np.cross(b - a, c - a)
+    return cross(b - a, c - a)
 
 
 def face_areas(X, F) -> np.ndarray:
@@ -126,7 +134,7 @@ def cotangent_matrix(X, F) -> sp.csr_matrix:
     for k in range(3):
         o, i, j = F[:, k], F[:, (k + 1) % 3], F[:, (k + 2) % 3]
         e1, e2 = X[i] - X[o], X[j] - X[o]
-        cot = np.einsum("ij,ij->i", e1, e2) / np.linalg.norm(np.cross(e1, e2), axis=1)
+        cot = np.einsum("ij,ij->i", e1, e2) / np.linalg.norm(cross(e1, e2), axis=1)
         w = -0.5 * cot
         rows += [i, j, i, j]
         cols += [j, i, i, j]
@@ -174,7 +182,7 @@ def volume(X, F) -> float:
     X = np.asarray(X, dtype=float)
     X = X - X.mean(axis=0)
     a, b, c = X[F[:, 0]], X[F[:, 1]], X[F[:, 2]]
-    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+    return float(np.einsum("ij,ij->i", a, cross(b, c)).sum() / 6.0)
 
 
 def curvature_vector(X, F) -> np.ndarray:
@@ -234,6 +242,20 @@ def curvature(X, F) -> np.ndarray:
     return -np.einsum("ij,ij->i", AX, unit_normals(X, F)) / voronoi_areas(X, F)
 
 
+def curvature_integral(X, F) -> float:
+    r"""Lumped :math:`\oint_{\Gamma_h}\kappa\,dA = \sum_j M_j (\kappa\nu)_j\cdot\omega_j
+    = -\sum_j (AX)_j\cdot\omega_j` (:math:`-8\pi R` on a sphere).
+
+    The P1 interpolant of :math:`\kappa\nu` tested against :math:`\nu_h` with mass
+    lumping, since :math:`M_j\omega_j = \int\chi_j\nu`: the integral with which the
+    scheme's volume changes (:math:`\frac{d}{dt}|\Omega_h| = \sum_j M_j\omega_j\cdot\dot
+    X_j`), so the volume balance of a curvature flow closes up to the time error.
+    """
+    X = np.asarray(X, dtype=float)
+    AX = cotangent_matrix(X, F) @ X
+    return float(-np.einsum("ij,ij->", AX, vertex_normals(X, F)))
+
+
 def angles(X, F) -> np.ndarray:
     """Interior angles ``(M, 3)`` of the triangles, radians (column k at corner k)."""
     X = np.asarray(X, dtype=float)
@@ -241,7 +263,7 @@ def angles(X, F) -> np.ndarray:
     for k in range(3):
         o, i, j = F[:, k], F[:, (k + 1) % 3], F[:, (k + 2) % 3]
         e1, e2 = X[i] - X[o], X[j] - X[o]
-        out[:, k] = np.arctan2(np.linalg.norm(np.cross(e1, e2), axis=1),
+        out[:, k] = np.arctan2(np.linalg.norm(cross(e1, e2), axis=1),
                                np.einsum("ij,ij->i", e1, e2))
     return out
 

@@ -114,6 +114,19 @@ class SurfaceFront:
                 self.X, self.F, self.target, band=self.band, values=(self.kappa,),
                 counters=self.counters)
 
+    def diagnostics(self) -> dict:
+        """One history row with the 3D meaning of the 2D columns (docs/design.md §7.2):
+        ``area`` the volume, ``perimeter`` the surface area, ``radius`` that of the
+        sphere of equal volume, ``curvature_integral`` the lumped
+        :math:`\\oint\\kappa\\,dA` (:func:`parametric.surface.curvature_integral`), then
+        ``vertices`` and the remeshing counters."""
+        row = {"t": self.t, "area": self.volume(), "perimeter": surface.area(self.X, self.F),
+               "radius": self.radius(),
+               "curvature_integral": surface.curvature_integral(self.X, self.F),
+               "vertices": len(self.X)}
+        row.update(self.counters)
+        return row
+
     def remesh_volume_change(self) -> float:
         """Signed volume change caused by all remeshing operations so far."""
         return sum(v for k, v in self.counters.items() if k.startswith("dV_"))

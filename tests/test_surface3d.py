@@ -43,6 +43,8 @@ def test_sphere_curvature_converges_to_minus_two_over_r():
         assert np.all(np.einsum("ij,ij->i", kn, X) < 0)
     assert errors[-1] < 1e-5
     assert np.all(np.log2(np.array(errors[:-1]) / errors[1:]) > 1.9)
+    # the lumped total curvature: -8 pi R
+    assert surface.curvature_integral(X, F) == pytest.approx(-8 * np.pi * R, rel=3e-3)
 
 
 def test_weighted_normals_are_the_papers():
@@ -126,11 +128,8 @@ def test_oblate_spheroid_curvature_flow_keeps_quality_and_balances_volume():
     front = surface_evolve.SurfaceFront(X, F, 1.0, b, dt, check_every=10)
 
     def flux():
-        # the lumped integral of V nu . nu = b kappa nu . nu over Gamma_h
-        M = surface.lumped_mass(front.X, front.F)
-        w = surface.vertex_normals(front.X, front.F)
-        kn = surface.curvature_vector(front.X, front.F)
-        return b * np.sum(M * np.einsum("ij,ij->i", kn, w))
+        # oint V dA with V = b kappa (the history's curvature_integral)
+        return b * surface.curvature_integral(front.X, front.F)
 
     v0, f_old, law = front.volume(), flux(), 0.0
     min_angle, ratio = 90.0, 1.0
@@ -146,7 +145,9 @@ def test_oblate_spheroid_curvature_flow_keeps_quality_and_balances_volume():
     assert min_angle > 35.0 and ratio < 2.5
     assert abs(dv / law - 1) < 5e-3
     assert abs(front.remesh_volume_change()) < 1e-4 * v0
-    assert {"collapse", "split", "flip", "smooth", "dV_smooth"} <= set(front.counters)
+    row = front.diagnostics()
+    assert {"collapse", "split", "flip", "smooth", "dV_smooth", "flux"} <= set(row)
+    assert row["area"] == front.volume() and row["vertices"] == len(front.X)
 
 
 def test_lopsided_growth_remeshes_and_keeps_quality():
