@@ -47,6 +47,22 @@ def test_sphere_curvature_converges_to_minus_two_over_r():
     assert surface.curvature_integral(X, F) == pytest.approx(-8 * np.pi * R, rel=3e-3)
 
 
+def test_ellipsoid_curvature_against_the_exact_one():
+    # kappa = -div(grad phi / |grad phi|) for phi = x^2/a^2 + y^2/b^2 + z^2/c^2 - 1;
+    # on the relaxed (irregular) meshes the mean error is of order 2, the worst vertex's
+    # is not (it stays near 0.15 of a largest |kappa| of 5)
+    ax = np.array([1.0, 0.5, 1.0])
+    errors = []
+    for level in (2, 3, 4):
+        X, F = surface_shapes.ellipsoid(level, tuple(ax))
+        g, H = X / ax**2, 1 / ax**2
+        ng = np.linalg.norm(g, axis=1)
+        exact = -(H.sum() * ng**2 - np.sum(g * g * H, axis=1)) / ng**3
+        errors.append(np.abs(surface.curvature(X, F) - exact).mean())
+    assert errors[-1] < 0.01
+    assert np.all(np.log2(np.array(errors[:-1]) / errors[1:]) > 1.9)
+
+
 def test_weighted_normals_are_the_papers():
     X, F = surface_shapes.ellipsoid(2)
     w = surface.vertex_normals(X, F)
