@@ -25,18 +25,17 @@ the sums over the cells whose whole stencil lies in the band (at the band's edge
 symmetric weight gives :math:`-8\pi R` with no :math:`O(\varepsilon)` error.
 """
 
-import numba
 import numpy as np
 
 from ..core.jit import jit, unsigned
 
 
-@jit(parallel=True)
+@jit
 def _face_neighbours(indptr, indices, level, i, j, k, band):
     """Per cell of ``band``, its six face neighbours of the same level in the order -x,
     +x, -y, +y, -z, +z (-1 where there is none: a coarser or finer leaf, or the box)."""
     nb = np.full((level.size, 6), -1, dtype=np.int64)
-    for c in numba.prange(level.size):
+    for c in range(level.size):
         if not band[c]:
             continue
         for m in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
@@ -66,13 +65,13 @@ def _edge(nb, band, c, first, second):
     return n
 
 
-@jit(parallel=True)
+@jit
 def curvature_sums(nb, level, d, band, finest, h, c_delta, phi):
     r""":math:`\sum\kappa_c\delta_c` and :math:`\sum\delta_c` (times :math:`h^3`) over the
     finest cells whose 19-point stencil lies in ``band``; ``nb`` from
     :func:`_face_neighbours`, ``d`` the distance of the profile, ``h`` the finest size."""
     total, weight = 0.0, 0.0
-    for c in numba.prange(level.size):
+    for c in range(level.size):
         if not band[c] or level[c] != finest:
             continue
         xm, xp, ym, yp, zm, zp = nb[c, 0], nb[c, 1], nb[c, 2], nb[c, 3], nb[c, 4], nb[c, 5]
