@@ -180,7 +180,7 @@ def quick_overrides(scenario):
     # ellipse-a0.1-b0.1 run had 2.8 times the parametric area at t = 1).
     eps = max(pf.epsilon, min(0.1, scenario.model["alpha"] / 2))
     # in 3D the band's cells go as (1/h)^2 and the step's work with them: twice the
-    # width on cells of eps/2 (the oblate spheroid: 20 s to t = 1, 2 cores)
+    # width on cells of eps/2 (the oblate spheroid: 3 s to t = 1)
     eps, per_cell = (max(eps, 0.2), 2) if scenario.dimension == 3 else (eps, 3)
     b = scenario.model["beta"] + scenario.model["gamma"]
     # dt <= alpha eps / 5: with alpha = 0.1, eps = 0.05 a step of 2e-3 made the
