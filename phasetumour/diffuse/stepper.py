@@ -113,7 +113,7 @@ class PhaseFieldStepper:
             kappa = np.zeros(grid.n_cells)
         self.timings["regrid"] += time.perf_counter() - start
         state = State(0.0, 0, grid, phi, np.zeros(grid.n_cells), kappa,
-                      fine_margin(grid, self.levels))
+                      fine_margin(grid, self.levels, self.guard))
         self._check(state)
         self._solve_pressure(state)
         return state
@@ -163,7 +163,7 @@ class PhaseFieldStepper:
         if self.pressure.grid is state.grid and self.pressure.unmasked is not None:
             self._warm_start = move(self.pressure.unmasked)
         state.grid = grid
-        state.margin = fine_margin(grid, self.levels)
+        state.margin = fine_margin(grid, self.levels, self.guard)
         self.regrids += 1
         self.timings["regrid"] += time.perf_counter() - start
 
@@ -230,7 +230,7 @@ class PhaseFieldStepper:
                                arrays["h"])
         state = State(float(t), int(step), grid, np.array(arrays["phi"], dtype=np.float64),
                       np.array(arrays["u"], dtype=np.float64),
-                      np.array(arrays["kappa"], dtype=np.float64), fine_margin(grid, self.levels))
+                      np.array(arrays["kappa"], dtype=np.float64), fine_margin(grid, self.levels, self.guard))
         self.allen_cahn.restore(grid, resume_arrays, resume_attrs)
         prefix = "pressure_"
         self.pressure.restore(

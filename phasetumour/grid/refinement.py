@@ -124,17 +124,27 @@ def grid_from_cells(levels, centre, h):
     return grid
 
 
-def fine_margin(grid, levels):
+def fine_margin(grid, levels, reach=np.inf):
     """Per leaf, distance from its centre to the nearest coarser-than-fine leaf.
 
-    Zero on coarser leaves, infinite when the grid is uniformly fine. The simulation
-    regrids before a cell with :math:`|\\varphi| < 1` gets closer than a guard distance.
+    Zero on coarser leaves, infinite when the grid is uniformly fine, and infinite
+    beyond ``reach``: the simulation only asks whether a cell with
+    :math:`|\\varphi| < 1` is closer than a guard distance (and regrids then), and a
+    search bounded by it is several times faster on a large octree.
     """
     fine = grid.level == levels.fine
     margin = np.zeros(grid.n_cells)
     if (~fine).sum() == 0:
         margin[:] = np.inf
         return margin
+    coarse_h = grid.h[~fine]
+    tree = cKDTree(np.column_stack([c[~fine] for c in grid.centre]))
+    dist, idx = tree.query(np.column_stack([c[fine] for c in grid.centre]),
+                           distance_upper_bound=reach + coarse_h.max() / 2)
+    found = idx < coarse_h.size
+    margin[np.flatnonzero(fine)[~found]] = np.inf
+    margin[np.flatnonzero(fine)[found]] = dist[found] - coarse_h[idx[found]] / 2
+    return margin
     tree = cKDTree(np.column_stack([c[~fine] for c in grid.centre]))
     dist, idx = tree.query(np.column_stack([c[fine] for c in grid.centre]))
     margin[fine] = dist - grid.h[~fine][idx] / 2

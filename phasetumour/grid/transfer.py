@@ -8,6 +8,8 @@ copies, coarsening averages, and the integral of every field is preserved exactl
 
 import numpy as np
 
+from .morton import sorted_union
+
 
 class Transfer:
     """Precomputed overlap map from ``old`` leaves to ``new`` leaves."""
@@ -16,7 +18,7 @@ class Transfer:
         if old.max_level != new.max_level or old.box != new.box:
             raise ValueError("transfer needs two grids on the same box and finest level")
         total = 1 << (old.dim * old.max_level)  # finest cells in the box
-        cuts = np.union1d(old.morton, new.morton)
+        cuts = sorted_union(old.morton, new.morton)
         self.length = np.diff(np.append(cuts, total)).astype(float)
         self.src = np.searchsorted(old.morton, cuts, side="right") - 1
         self.dst = np.searchsorted(new.morton, cuts, side="right") - 1

@@ -18,7 +18,7 @@ import numpy as np
 
 from .colouring import greedy_colours
 from .faces import Faces, Stencil, build_faces, build_stencil
-from .morton import morton_key
+from .morton import morton_key, sorted_union, sorted_unique
 
 #: Finest level a tree may have: Morton keys of 3 x 15 bits fit in an int64.
 MAX_LEVEL = 15
@@ -162,11 +162,13 @@ def _families(position, level):
     if level == 0:
         return np.zeros(min(np.size(position[0]), 1), dtype=np.int64)
     # the distinct parents first: a 2^d-th of the keys to make unique
-    parents = np.unique(_encode(tuple(p >> 1 for p in position), level - 1))
+    parents = sorted_unique(_encode(tuple(p >> 1 for p in position), level - 1))
     first = tuple(2 * p for p in _decode(parents, level - 1, dim))
     keys = np.concatenate([_encode(tuple(f + o for f, o in zip(first, offset)), level)
                            for offset in product((0, 1), repeat=dim)])
-    return np.sort(keys)
+    # 2^d sorted runs (one per offset: row-major keys keep the parents' order), which
+    # a stable sort merges (timsort finds the runs)
+    return np.sort(keys, kind="stable")
 
 
 def _children(keys, level, dim):
@@ -207,7 +209,7 @@ def _balance(nodes, base_level, max_level, dim):
         for c in cells:
             inside &= (c >= 0) & (c < n)
         required = _families(tuple(c[inside] for c in cells), level - 1)
-        nodes[level - 1] = np.union1d(nodes[level - 1], required)
+        nodes[level - 1] = sorted_union(nodes[level - 1], required)
     return nodes
 
 
