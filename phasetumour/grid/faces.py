@@ -101,8 +101,8 @@ def build_stencil(faces, n_cells):
     """CSR pattern of the face graph plus the diagonal, columns sorted per row.
 
     scipy's COO-to-CSR conversion buckets the entries by row in one pass and then sorts
-    each short row: 0.8 s on a 2-million-leaf octree, where a lexicographic sort of all
-    16 million entries took 1.7 s (the same arrays). No pair (row, column) occurs
+    each short row: 0.8 s on a 2-million-leaf octree, where a lexicographic sort of all its
+    entries took 1.7 s (the same arrays). No pair (row, column) occurs
     twice, so nothing is summed.
     """
     w = faces.transmissibility
