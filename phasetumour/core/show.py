@@ -31,12 +31,17 @@ def _scenario(attrs):
 
 
 def _grid_line(dimension, last):
-    """The grid of the last snapshot in 3D: the octree's leaves and its finest cell."""
+    """The grid of the last snapshot in 3D: the octree's leaves and its finest cell, or
+    for the parametric solver the triangulated surface and the uniform bulk grid."""
     if dimension != 3:
         return []
     if last is None or "h" not in last or not last["h"].size:
         return ["dimension: 3"]
     h = last["h"]
+    if "triangles" in last:
+        return [f"dimension: 3, surface of {len(last['X'])} vertices and "
+                f"{len(last['triangles'])} triangles, {h.size} cut cells of {h.min():g} "
+                "in the last snapshot"]
     return [f"dimension: 3, octree of {h.size} cells, finest cell {h.min():g} "
             f"(coarsest {h.max():g}) in the last snapshot"]
 
@@ -80,7 +85,10 @@ def summary(path):
             for key in ("area", "perimeter", "radius", "cells"):
                 if key in hist:
                     v = hist[key][()]
-                    label = key if dimension != 3 else f"{key} ({_COLUMNS_3D[key]})"
+                    what = _COLUMNS_3D[key]
+                    if last is not None and "triangles" in last and key == "cells":
+                        what = "cut cells"  # the parametric solver's uniform grid
+                    label = key if dimension != 3 else f"{key} ({what})"
                     width = 10 if dimension != 3 else 32
                     lines.append(f"  {label:<{width}} first {v[0]:.6g}  last {v[-1]:.6g}  "
                                  f"min {v.min():.6g}  max {v.max():.6g}")

@@ -14,7 +14,13 @@ A solver declares how its snapshots are shown through :attr:`Solver.meshes
   quadrilaterals (hexahedra) with cell data; the snapshot gains ``points`` (the
   corners, each once) and ``quads`` (``hexahedra``);
 - :class:`Polygon`: a closed polygon given by its vertices, shown as its edges with node
-  data; the snapshot gains ``edges``.
+  data; the snapshot gains ``edges``;
+- :class:`Triangles`: a closed triangulated surface given by its vertices and triangles,
+  shown as triangles with node data; the snapshot gains ``faces``.
+
+A mesh that does not apply to a snapshot (the polygon to a 3D one, the surface to a 2D
+one) derives nothing from it and is left out of that snapshot's XDMF, so one solver can
+list the meshes of both dimensions.
 
 Each mesh is one temporal collection of uniform grids, one per snapshot, each with its
 ``Time``. :class:`XdmfWriter` rewrites the whole file after every snapshot, through a
@@ -28,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Cells", "Polygon", "XdmfWriter", "cell_corners", "xdmf_path"]
+__all__ = ["Cells", "Polygon", "Triangles", "XdmfWriter", "cell_corners", "xdmf_path"]
 
 #: numpy kind -> XDMF NumberType
 _NUMBER = {"f": "Float", "i": "Int", "u": "UInt"}
@@ -203,17 +209,21 @@ class Polygon:
     name: str
     data: tuple
     vertices: str = "X"
+    #: the dataset whose presence makes a snapshot a surface's, not a polygon's
+    triangles: str = "triangles"
 
     def derived(self, arrays):
-        """The dataset a snapshot gains (whatever its ``arrays``): ``edges``."""
-        return ("edges",)
+        """The dataset a snapshot gains: ``edges``, none for a surface's snapshot."""
+        return () if self.triangles in arrays else ("edges",)
 
     def inputs(self, arrays):
         """The dataset the derived one is made of."""
-        return (self.vertices,)
+        return () if self.triangles in arrays else (self.vertices,)
 
     def arrays(self, arrays):
         """The datasets :meth:`derived` from a snapshot's ``arrays``."""
+        if self.triangles in arrays:
+            return {}
         n = len(arrays[self.vertices])
         start = np.arange(n, dtype=np.int32)
         return {"edges": np.column_stack((start, np.roll(start, -1)))}
@@ -227,6 +237,51 @@ class Polygon:
                 + _attributes(ref, group, self.data, "Node"))
 
 
+@dataclass(frozen=True)
+class Triangles:
+    """A closed triangulated surface shown as its triangles (the 3D front).
+
+    Attributes
+    ----------
+    name : str
+        The mesh's name in the viewer.
+    data : tuple of str
+        Snapshot datasets with one value per vertex, shown as node data.
+    vertices, triangles : str
+        The datasets of the vertices, shape (n, 3), and of the triangles, shape (m, 3),
+        indices into the vertices; a snapshot without ``triangles`` (a 2D one) is not
+        shown by this mesh.
+    """
+
+    name: str
+    data: tuple
+    vertices: str = "X"
+    triangles: str = "triangles"
+
+    def derived(self, arrays):
+        """The dataset a snapshot gains: ``faces``, the triangles as 32-bit integers
+        (what XDMF readers take for a topology), none for a snapshot without triangles."""
+        return ("faces",) if self.triangles in arrays else ()
+
+    def inputs(self, arrays):
+        """The dataset the derived one is made of."""
+        return (self.triangles,) if self.triangles in arrays else ()
+
+    def arrays(self, arrays):
+        """The datasets :meth:`derived` from a snapshot's ``arrays``."""
+        if self.triangles not in arrays:
+            return {}
+        return {"faces": np.asarray(arrays[self.triangles][()], dtype=np.int32)}
+
+    def grid(self, ref, group):
+        """The body of one uniform grid (see :meth:`Cells.grid`)."""
+        faces = group["faces"]
+        return (f'<Topology TopologyType="Triangle" NumberOfElements="{faces.shape[0]}">'
+                f"{_item(ref, faces)}</Topology>\n"
+                f'<Geometry GeometryType="XYZ">{_item(ref, group[self.vertices])}'
+                "</Geometry>\n" + _attributes(ref, group, self.data, "Node"))
+
+
 class XdmfWriter:
     """The XDMF of one run file, listing the snapshot groups it is given.
 
@@ -236,7 +291,7 @@ class XdmfWriter:
         The run file; the XDMF is :func:`xdmf_path` of it and refers to it by its bare
         name, so the two can be moved together.
     meshes : tuple
-        :class:`Cells` and :class:`Polygon` entries.
+        :class:`Cells`, :class:`Polygon` and :class:`Triangles` entries.
     """
 
     def __init__(self, run_path, meshes):
@@ -252,7 +307,8 @@ class XdmfWriter:
         t = float(group.attrs["t"])
         snapshot = group.name.rsplit("/", 1)[-1]
         for grids, mesh in zip(self._grids, self.meshes):
-            if all(name in group for name in mesh.derived(group)):
+            derived = mesh.derived(group)  # none: the mesh does not apply to it
+            if derived and all(name in group for name in derived):
                 grids.append(f'<Grid Name="{mesh.name} {snapshot}" GridType="Uniform">\n'
                              f'<Time Value="{t!r}"/>\n{mesh.grid(self.ref, group)}</Grid>\n')
 
