@@ -102,16 +102,19 @@ def test_bad_3d_combinations_are_refused_naming_the_key(sections, key, words):
     assert words in message
 
 
-def test_the_parametric_solver_is_refused_in_3d(tmp_path):
+def test_the_parametric_solver_refuses_a_union_of_spheres(tmp_path):
+    """The parametric solver runs in 3D (tests/test_parametric_3d.py) from one closed
+    surface: a union of spheres is refused before the run, naming the key."""
     doc = doc_with(top={"dimension": 3, "solver": "parametric"},
-                   initial={"shape": "sphere", "radius": 1.0},
+                   initial={"shape": "spheres", "centers": [[0, 0, 0], [1, 0, 0]],
+                            "radii": [0.6, 0.6]},
                    parametric={"dt": 0.001, "vertices": 100, "h_bulk": 0.1})
     path = tmp_path / "p.toml"
     path.write_text(dumps(doc))
     result = subprocess.run([sys.executable, "-m", "phasetumour", "run", str(path),
                              "--out", str(tmp_path)], capture_output=True, text=True)
     assert result.returncode == 2
-    assert result.stderr.strip().splitlines()[-1].endswith(
-        "solver: the 'parametric' solver does not run in 3D; dimension = 3 needs "
-        "'phase-field'")
+    assert result.stderr.strip().splitlines()[-1].startswith(
+        "phasetumour: error: initial.shape: 'spheres': the 3D parametric solver starts "
+        "from one closed surface")
     assert not list(tmp_path.glob("*.h5"))
