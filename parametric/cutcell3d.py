@@ -254,10 +254,14 @@ def cut_cells(vertices, faces, h):
     tri, area, cen, nu, cell = tri[ok], area[ok], cen[ok], nu[ok], cell[ok]
     point = cell + cen
     sliver = np.flatnonzero(frac < SLIVER)
+    w = np.bincount(piece_cell, area, n)
+    # a sliver without pieces of positive area (a round-off volume where the surface
+    # only touches the cell: seen at t = 9.6 of the oblate spheroid, h = 0.2) keeps its
+    # moment centroid; the division gave NaN
+    sliver = sliver[w[sliver] > 0]
     if sliver.size:
         # the moments of a sliver are lost to round-off; its pieces, which it hugs,
         # place it better
-        w = np.bincount(piece_cell, area, n)
         for a in range(3):
             mean = np.bincount(piece_cell, area * point[:, a], n)
             centroid[sliver, a] = origin[a] + h * mean[sliver] / w[sliver]
