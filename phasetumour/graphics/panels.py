@@ -80,9 +80,11 @@ def draw_u(ax, snapshot, box, vmin=None, vmax=None, grid=False):
         image = _draw_levels(ax, levels(s["x"], s["y"], s["h"], u, box), U_CMAP, vmin, vmax)
     else:
         s = snapshot
-        X = s["X"]
-        patch = PathPatch(Path(np.vstack([X, X[:1]]), closed=True), transform=ax.transData,
-                          facecolor="none", edgecolor="none")
+        # the interface's closed curves: the polygon, or a 3D front's section (its loops)
+        lines = interface_lines(snapshot, box)
+        path = Path.make_compound_path(*(Path(line, closed=True) for line in lines)) \
+            if lines else Path(np.zeros((1, 2)))
+        patch = PathPatch(path, transform=ax.transData, facecolor="none", edgecolor="none")
         ax.add_patch(patch)
         image = _draw_levels(ax, [uniform_raster(s["x"], s["y"], s["h"], s["u"])], U_CMAP,
                              vmin, vmax, clip=patch)

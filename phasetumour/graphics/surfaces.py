@@ -8,7 +8,9 @@ so that a view down an axis is the shape's true outline, and lit by a light sour
 normals follow the lattice and would show it as a pattern of facets. The
 section is a 2D snapshot (:func:`section`): the octree leaves that the plane crosses tile
 the square as quadtree leaves do, so the 2D panels (:mod:`.panels`) draw its zero contour,
-its pressure on its own cells and, on request, those cells.
+its pressure on its own cells and, on request, those cells. A 3D parametric snapshot
+(:mod:`.triangulated`) is drawn the same way: its front is the surface, and its section a
+2D parametric snapshot (the front's curves on the plane and the cut cells crossed).
 """
 
 import numpy as np
@@ -19,6 +21,7 @@ from ..core.runfile import Snapshot
 from ..grid.raster3d import band_window_3d, plane_section
 from ..grid.surface import zero_surface
 from . import panels
+from .triangulated import front_section, front_surface, is_triangulated
 
 #: (elevation, azimuth) of the camera for a view down each axis: down x the screen shows
 #: y to the right and z up, down y it shows x to the right and z up
@@ -41,9 +44,12 @@ DRAWN_CELLS = 64
 
 def section(snapshot, z0=0.0):
     """The snapshot cut by the plane ``z = z0``, as a 2D phase-field snapshot (``x``,
-    ``y``, ``h``, ``phi``, ``u`` of the crossed leaves), kept in the snapshot's cache."""
+    ``y``, ``h``, ``phi``, ``u`` of the crossed leaves; for a parametric one
+    :func:`.triangulated.front_section`), kept in the snapshot's cache."""
     key = ("section", float(z0))
     cut = snapshot.cache.get(key)
+    if cut is None and is_triangulated(snapshot):  # the 3D parametric solver's
+        cut = snapshot.cache[key] = front_section(snapshot, z0)
     if cut is None:
         s = snapshot
         x, y, h, phi = plane_section(s["x"], s["y"], s["z"], s["h"], s["phi"], z0)
@@ -56,6 +62,8 @@ def section(snapshot, z0=0.0):
 def drawing_step(snapshot, box, cells=DRAWN_CELLS):
     """Marching cubes' step for drawing: the band's widest extent in finest cells over
     ``cells``, at least 1."""
+    if is_triangulated(snapshot):
+        return 1  # the front is drawn as it is
     s = snapshot
     window = band_window_3d(s["x"], s["y"], s["z"], s["h"], s["phi"], box)
     if window is None:
@@ -69,6 +77,8 @@ def surface(snapshot, box, step_size=1):
     traced once per step size and kept in the snapshot's cache."""
     key = ("surface", int(step_size))
     found = snapshot.cache.get(key)
+    if found is None and is_triangulated(snapshot):
+        found = snapshot.cache[key] = front_surface(snapshot)
     if found is None:
         s = snapshot
         found = snapshot.cache[key] = zero_surface(s["x"], s["y"], s["z"], s["h"], s["phi"],
@@ -81,10 +91,12 @@ def cube_limits(surfaces, box, margin=0.1):
     plus a margin: with equal lengths the two views share one scale."""
     points = [s.vertices for s in surfaces if not s.empty]
     if not points:
-        return ((-box, box),) * 3
+        return ((-(box or 1.0), box or 1.0),) * 3
     p = np.vstack(points)
     lo, hi = p.min(axis=0), p.max(axis=0)
-    half = min(0.5 * (hi - lo).max() * (1 + margin) + 1e-3, box)
+    half = 0.5 * (hi - lo).max() * (1 + margin) + 1e-3
+    if box is not None:  # None: a front-tracking run has no box
+        half = min(half, box)
     return tuple((float(c) - half, float(c) + half) for c in 0.5 * (lo + hi))
 
 
