@@ -49,15 +49,21 @@ def column_axes(fig, n_cols):
              for row in range(len(ROWS))] for col in range(n_cols)]
 
 
-def solid_figure(run, times=None, grid=False, missing=()):
+def _size(n_cols, n_runs=1):
+    return (2.7 * n_cols + 0.9, 2.7 * len(ROWS) * n_runs)
+
+
+def solid_figure(run, times=None, grid=False, missing=(), fig=None):
     """The figure of ``run`` at ``times`` (the nearest stored snapshots; by default four
     spread over the run), then a "not reached" column for each of ``missing`` (times
-    after a stopped run's last snapshot, as the 2D gallery shows them)."""
+    after a stopped run's last snapshot, as the 2D gallery shows them); drawn into
+    ``fig`` (a figure or subfigure) when given."""
     times = default_times(run) if times is None else list(times)
     box = box_of(run)
     snaps = run.nearest(times) if times else []
     n_cols = max(len(snaps) + len(missing), 1)
-    fig = plt.figure(figsize=(2.7 * n_cols + 0.9, 2.7 * len(ROWS)), constrained_layout=True)
+    if fig is None:
+        fig = plt.figure(figsize=_size(n_cols), constrained_layout=True)
     columns = column_axes(fig, n_cols)
     image = None
     if snaps:
@@ -81,12 +87,21 @@ def paper_figure(runs, figure_times=None, times_count=3):
     run at the paper's times, ``figure_times[name]`` or else the stored scenario's
     ``figure_times``; spread over the run's own snapshots when the scenario ends before
     the last of them (``--quick``, ``--t-end``), as the 2D gallery does, and "not
-    reached" for those after a stopped run's end. A 3D figure shows one run: the first
-    of ``runs`` (only the phase field runs in 3D)."""
-    run = runs[0]
-    wanted = list((figure_times or {}).get(run.name, run.scenario.figure_times))
-    if not (wanted and wanted[-1] <= run.scenario.output.t_end * (1 + 1e-9)):
-        wanted = spread([s.t for s in run.snapshots], times_count)
-    last = run.snapshots[-1].t
-    missing = [t for t in wanted if t > last and not same_time(last, t)]
-    return solid_figure(run, [t for t in wanted if t not in missing], missing=missing)
+    reached" for those after a stopped run's end. Several runs (the phase field's and the
+    parametric solver's) are stacked, four rows each, in the order given."""
+    plans = []
+    for run in runs:
+        wanted = list((figure_times or {}).get(run.name, run.scenario.figure_times))
+        if not (wanted and wanted[-1] <= run.scenario.output.t_end * (1 + 1e-9)):
+            wanted = spread([s.t for s in run.snapshots], times_count)
+        last = run.snapshots[-1].t
+        missing = [t for t in wanted if t > last and not same_time(last, t)]
+        plans.append((run, [t for t in wanted if t not in missing], missing))
+    if len(plans) == 1:
+        run, times, missing = plans[0]
+        return solid_figure(run, times, missing=missing)
+    n_cols = max(max(len(times) + len(missing), 1) for _, times, missing in plans)
+    fig = plt.figure(figsize=_size(n_cols, len(plans)), constrained_layout=True)
+    for sub, (run, times, missing) in zip(fig.subfigures(len(plans), 1), plans):
+        solid_figure(run, times, missing=missing, fig=sub)
+    return fig
