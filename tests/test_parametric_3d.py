@@ -1,6 +1,7 @@
 """The 3D front-tracking solver end to end (issue 14, items 3 and 5): the growing sphere
 against the radial law, the volume balance of the paper's oblate spheroid, a run from a
-scenario file that ``show`` and meshio read, the refusal of a union of spheres, resume.
+scenario file that ``show``, meshio and ``plot`` read, the refusal of a union of spheres,
+resume.
 
 Settings, measured (docs/design.md §6.10): the sphere on the level-3 icosphere (642
 vertices, edges of 0.14), cut cells of 0.1 and dt = 0.01 to t = 0.5 is within 0.13 % of
@@ -23,10 +24,13 @@ from parametric.settings import ParametricConfig, surface_level
 from parametric.simulation3d import SurfaceStepper
 from phasetumour.commands.cli import main
 from phasetumour.core.model import Model
+from phasetumour.core.runfile import read_run
 from phasetumour.core.show import summary
 from phasetumour.core.timeloop import run
 from phasetumour.core.trackers import MemoryTracker
 from phasetumour.core.xdmf import xdmf_path
+from phasetumour.graphics.panels import interface_lines
+from phasetumour.graphics.surfaces import section
 from phasetumour.shapes import Ellipsoid, Sphere
 
 from test_resume import assert_identical
@@ -139,6 +143,14 @@ def test_a_3d_run_writes_a_file_show_and_meshio_read(tmp_path, capsys):
         assert set(reader.read_data(2)[2]) == {"u", "fraction"}
     collections = {c.get("Name"): len(c) for c in ET.parse(xdmf_path(path)).find("Domain")}
     assert collections == {"front": 0, "surface": 3, "bulk": 3}  # no polygon in 3D
+    # plot draws it as the paper's 3D figure: the front, its z = 0 section, u there
+    run_file = read_run(path)
+    cut = section(run_file.snapshots[-1])
+    (loop,) = interface_lines(cut, None)
+    assert np.array_equal(loop[0], loop[-1])
+    assert np.hypot(*loop.T).min() > 0.97 and np.hypot(*loop.T).max() < 1.1
+    assert main(["plot", str(path), "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "tiny-3d-snapshots.png").is_file()
 
 
 def test_a_union_of_spheres_is_refused(tmp_path):
