@@ -106,9 +106,9 @@ def test_the_parametric_solver_refuses_a_union_of_spheres(tmp_path):
     """The parametric solver runs in 3D (tests/test_parametric_3d.py) from one closed
     surface: a union of spheres is refused before the run, naming the key."""
     doc = doc_with(top={"dimension": 3, "solver": "parametric"},
-                   initial={"shape": "spheres", "centers": [[0, 0, 0], [1, 0, 0]],
-                            "radii": [0.6, 0.6]},
                    parametric={"dt": 0.001, "vertices": 100, "h_bulk": 0.1})
+    doc["initial"] = {"shape": "spheres", "centers": [[0, 0, 0], [1, 0, 0]],
+                      "radii": [0.6, 0.6]}
     path = tmp_path / "p.toml"
     path.write_text(dumps(doc))
     result = subprocess.run([sys.executable, "-m", "phasetumour", "run", str(path),
