@@ -90,7 +90,8 @@ def check_grid(doc):
         raise scenario_error(
             "parametric.h_bulk",
             f"the initial shape ({init['shape']} of {', '.join(shape.fields)}) spans "
-            f"{span:.4g} along an axis, {span / h:.4g} cells of h_bulk = {h!r}, more than "
+            f"{span:.4g} {'in x or y' if len(axes) == 2 else 'along an axis'}, "
+            f"{span / h:.4g} cells of h_bulk = {h!r}, more than "
             f"{across}",
         )
     cells = float(np.prod([(b - a) / h for a, b in zip(lo, hi)]))

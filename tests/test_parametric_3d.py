@@ -142,7 +142,7 @@ def test_a_3d_run_writes_a_file_show_and_meshio_read(tmp_path, capsys):
         assert cells[0].type == "hexahedron"
         assert set(reader.read_data(2)[2]) == {"u", "fraction"}
     collections = {c.get("Name"): len(c) for c in ET.parse(xdmf_path(path)).find("Domain")}
-    assert collections == {"front": 0, "surface": 3, "bulk": 3}  # no polygon in 3D
+    assert collections == {"surface": 3, "bulk": 3}  # no polygon in 3D
     # plot draws it as the paper's 3D figure: the front, its z = 0 section, u there
     run_file = read_run(path)
     cut = section(run_file.snapshots[-1])

@@ -19,8 +19,9 @@ A solver declares how its snapshots are shown through :attr:`Solver.meshes
   shown as triangles with node data; the snapshot gains ``faces``.
 
 A mesh that does not apply to a snapshot (the polygon to a 3D one, the surface to a 2D
-one) derives nothing from it and is left out of that snapshot's XDMF, so one solver can
-list the meshes of both dimensions.
+one) derives nothing from it and is left out of that snapshot's XDMF, and a mesh that
+applies to none of the listed snapshots is left out of the file, so one solver can list
+the meshes of both dimensions.
 
 Each mesh is one temporal collection of uniform grids, one per snapshot, each with its
 ``Time``. :class:`XdmfWriter` rewrites the whole file after every snapshot, through a
@@ -245,10 +246,13 @@ class XdmfWriter:
 
     def text(self):
         """The whole XDMF document."""
+        # a mesh that applies to none of the snapshots listed (the polygon in 3D, the
+        # surface in 2D) is left out; before the first snapshot all are listed, empty
+        listed = any(self._grids)
         collections = "".join(
             f'<Grid Name="{mesh.name}" GridType="Collection" CollectionType="Temporal">\n'
             + "".join(grids) + "</Grid>\n"
-            for mesh, grids in zip(self.meshes, self._grids))
+            for mesh, grids in zip(self.meshes, self._grids) if grids or not listed)
         return ('<?xml version="1.0" encoding="utf-8"?>\n<Xdmf Version="3.0">\n<Domain>\n'
                 f"{collections}</Domain>\n</Xdmf>\n")
 
