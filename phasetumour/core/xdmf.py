@@ -14,7 +14,14 @@ A solver declares how its snapshots are shown through :attr:`Solver.meshes
   quadrilaterals (hexahedra) with cell data; the snapshot gains ``points`` (the
   corners, each once) and ``quads`` (``hexahedra``);
 - :class:`Polygon`: a closed polygon given by its vertices, shown as its edges with node
-  data; the snapshot gains ``edges``.
+  data; the snapshot gains ``edges``;
+- :class:`Triangles`: a closed triangulated surface given by its vertices and triangles,
+  shown as triangles with node data; the snapshot gains ``faces``.
+
+A mesh that does not apply to a snapshot (the polygon to a 3D one, the surface to a 2D
+one) derives nothing from it and is left out of that snapshot's XDMF, and a mesh that
+applies to none of the listed snapshots is left out of the file, so one solver can list
+the meshes of both dimensions.
 
 Each mesh is one temporal collection of uniform grids, one per snapshot, each with its
 ``Time``. :class:`XdmfWriter` rewrites the whole file after every snapshot, through a
@@ -28,7 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["Cells", "Polygon", "XdmfWriter", "cell_corners", "xdmf_path"]
+from .corners import cell_corners
+
+__all__ = ["Cells", "Polygon", "Triangles", "XdmfWriter", "cell_corners", "xdmf_path"]
 
 #: numpy kind -> XDMF NumberType
 _NUMBER = {"f": "Float", "i": "Int", "u": "UInt"}
@@ -37,77 +46,6 @@ _NUMBER = {"f": "Float", "i": "Int", "u": "UInt"}
 def xdmf_path(run_path):
     """``NAME.xdmf`` beside the run file ``NAME.h5``."""
     return Path(run_path).with_suffix(".xdmf")
-
-
-#: Signs of the corners about a cell's centre, per dimension: counter-clockwise from the
-#: lower left (XDMF's and VTK's quadrilateral), then in 3D the face z - h/2 that way and
-#: the face z + h/2 above it (VTK_HEXAHEDRON: the first face's normal by the right-hand
-#: rule points to the second, which XDMF's "Hexahedron" shares).
-_CORNER_SIGNS = {
-    2: np.array([[-1, 1, 1, -1], [-1, -1, 1, 1]]),
-    3: np.array([[-1, 1, 1, -1, -1, 1, 1, -1], [-1, -1, 1, 1, -1, -1, 1, 1],
-                 [-1, -1, -1, -1, 1, 1, 1, 1]]),
-}
-
-
-def cell_corners(*coordinates):
-    """Corners and connectivity of square (cubic) cells on a dyadic lattice.
-
-    Called ``cell_corners(x, y, h)`` in 2D and ``cell_corners(x, y, z, h)`` in 3D.
-
-    Parameters
-    ----------
-    x, y[, z], h : ndarray, shape (n,)
-        Centres and sizes of cells whose sizes are the smallest one times powers of two
-        and whose corners lie on the lattice of the smallest size (a quadtree's or an
-        octree's leaves, or cells of a uniform grid).
-
-    Returns
-    -------
-    points : ndarray of float64, shape (m, d)
-        Each corner once.
-    corners : ndarray of int32, shape (n, 2**d)
-        Indices into ``points`` of each cell's corners: in 2D counter-clockwise from
-        lower left, in 3D in VTK's (and XDMF's) hexahedron order (:data:`_CORNER_SIGNS`).
-
-    Raises
-    ------
-    ValueError
-        When a corner is off the lattice.
-    """
-    *centres, h = (np.asarray(a, dtype=float) for a in coordinates)
-    if len(centres) not in _CORNER_SIGNS:
-        raise TypeError(f"cell_corners takes x, y[, z], h: got {len(coordinates)} arrays")
-    signs = _CORNER_SIGNS[len(centres)]
-    d, per_cell = signs.shape
-    if h.size == 0:
-        return np.empty((0, d)), np.empty((0, per_cell), dtype=np.int32)
-    half = 0.5 * h
-    unit = h.min()
-    origin = [(c - half).min() for c in centres]
-    # Corners as integers on the lattice, so that a corner shared by cells of different
-    # sizes is one point whatever the round-off in the centres.
-    lattice, off = [], 0.0
-    for c, o, s in zip(centres, origin, signs):
-        i = (c[:, None] + s * half[:, None] - o) / unit
-        k = np.rint(i)
-        off = max(off, np.abs(i - k).max())
-        lattice.append(k.astype(np.int64).ravel())
-    if off > 1e-6:
-        raise ValueError("cell corners are not on the lattice of the smallest cell")
-    key = lattice[0]
-    for k in lattice[1:]:  # row-major: unique, whatever the order it gives
-        key = key * (k.max() + 1) + k
-    _, first, inverse = np.unique(key, return_index=True, return_inverse=True)
-    # Numbered in the order the cells first reach them, so that neighbouring cells name
-    # nearby points: quads then compress to two thirds of the size they have in key order,
-    # hexahedra to 6.8 bytes a cell against 10.0 (docs/design.md §7.4).
-    order = np.argsort(first)
-    rank = np.empty_like(order)
-    rank[order] = np.arange(len(order))
-    reached = first[order]
-    points = np.column_stack([o + unit * k[reached] for o, k in zip(origin, lattice)])
-    return points, rank[inverse].reshape(-1, per_cell).astype(np.int32)
 
 
 def _item(ref, dataset):
@@ -203,17 +141,21 @@ class Polygon:
     name: str
     data: tuple
     vertices: str = "X"
+    #: the dataset whose presence makes a snapshot a surface's, not a polygon's
+    triangles: str = "triangles"
 
     def derived(self, arrays):
-        """The dataset a snapshot gains (whatever its ``arrays``): ``edges``."""
-        return ("edges",)
+        """The dataset a snapshot gains: ``edges``, none for a surface's snapshot."""
+        return () if self.triangles in arrays else ("edges",)
 
     def inputs(self, arrays):
         """The dataset the derived one is made of."""
-        return (self.vertices,)
+        return () if self.triangles in arrays else (self.vertices,)
 
     def arrays(self, arrays):
         """The datasets :meth:`derived` from a snapshot's ``arrays``."""
+        if self.triangles in arrays:
+            return {}
         n = len(arrays[self.vertices])
         start = np.arange(n, dtype=np.int32)
         return {"edges": np.column_stack((start, np.roll(start, -1)))}
@@ -227,6 +169,51 @@ class Polygon:
                 + _attributes(ref, group, self.data, "Node"))
 
 
+@dataclass(frozen=True)
+class Triangles:
+    """A closed triangulated surface shown as its triangles (the 3D front).
+
+    Attributes
+    ----------
+    name : str
+        The mesh's name in the viewer.
+    data : tuple of str
+        Snapshot datasets with one value per vertex, shown as node data.
+    vertices, triangles : str
+        The datasets of the vertices, shape (n, 3), and of the triangles, shape (m, 3),
+        indices into the vertices; a snapshot without ``triangles`` (a 2D one) is not
+        shown by this mesh.
+    """
+
+    name: str
+    data: tuple
+    vertices: str = "X"
+    triangles: str = "triangles"
+
+    def derived(self, arrays):
+        """The dataset a snapshot gains: ``faces``, the triangles as 32-bit integers
+        (what XDMF readers take for a topology), none for a snapshot without triangles."""
+        return ("faces",) if self.triangles in arrays else ()
+
+    def inputs(self, arrays):
+        """The dataset the derived one is made of."""
+        return (self.triangles,) if self.triangles in arrays else ()
+
+    def arrays(self, arrays):
+        """The datasets :meth:`derived` from a snapshot's ``arrays``."""
+        if self.triangles not in arrays:
+            return {}
+        return {"faces": np.asarray(arrays[self.triangles][()], dtype=np.int32)}
+
+    def grid(self, ref, group):
+        """The body of one uniform grid (see :meth:`Cells.grid`)."""
+        faces = group["faces"]
+        return (f'<Topology TopologyType="Triangle" NumberOfElements="{faces.shape[0]}">'
+                f"{_item(ref, faces)}</Topology>\n"
+                f'<Geometry GeometryType="XYZ">{_item(ref, group[self.vertices])}'
+                "</Geometry>\n" + _attributes(ref, group, self.data, "Node"))
+
+
 class XdmfWriter:
     """The XDMF of one run file, listing the snapshot groups it is given.
 
@@ -236,7 +223,7 @@ class XdmfWriter:
         The run file; the XDMF is :func:`xdmf_path` of it and refers to it by its bare
         name, so the two can be moved together.
     meshes : tuple
-        :class:`Cells` and :class:`Polygon` entries.
+        :class:`Cells`, :class:`Polygon` and :class:`Triangles` entries.
     """
 
     def __init__(self, run_path, meshes):
@@ -252,16 +239,20 @@ class XdmfWriter:
         t = float(group.attrs["t"])
         snapshot = group.name.rsplit("/", 1)[-1]
         for grids, mesh in zip(self._grids, self.meshes):
-            if all(name in group for name in mesh.derived(group)):
+            derived = mesh.derived(group)  # none: the mesh does not apply to it
+            if derived and all(name in group for name in derived):
                 grids.append(f'<Grid Name="{mesh.name} {snapshot}" GridType="Uniform">\n'
                              f'<Time Value="{t!r}"/>\n{mesh.grid(self.ref, group)}</Grid>\n')
 
     def text(self):
         """The whole XDMF document."""
+        # a mesh that applies to none of the snapshots listed (the polygon in 3D, the
+        # surface in 2D) is left out; before the first snapshot all are listed, empty
+        listed = any(self._grids)
         collections = "".join(
             f'<Grid Name="{mesh.name}" GridType="Collection" CollectionType="Temporal">\n'
             + "".join(grids) + "</Grid>\n"
-            for mesh, grids in zip(self.meshes, self._grids))
+            for mesh, grids in zip(self.meshes, self._grids) if grids or not listed)
         return ('<?xml version="1.0" encoding="utf-8"?>\n<Xdmf Version="3.0">\n<Domain>\n'
                 f"{collections}</Domain>\n</Xdmf>\n")
 
