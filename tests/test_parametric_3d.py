@@ -5,9 +5,10 @@ resume.
 
 Settings, measured (docs/design.md §6.10): the sphere on the level-3 icosphere (642
 vertices, edges of 0.14), cut cells of 0.1 and dt = 0.01 to t = 0.5 is within 0.13 % of
-the radial law in both cases, 4 s a run; the balance is checked on the level-4 surface
-(2562 vertices), where the paper's weighted normals (|omega_j|^2 = 0.997 on average)
-leave 0.44 % of the pressure's share of the flux out, 1.2 % at level 3.
+the radial law in both cases, 4 s a run; the balance is checked on the level-5 surface
+(10242 vertices): the paper's weighted normals (|omega_j|^2 = 0.997 on average at
+level 4) leave 0.44 % of the pressure's share of the flux out at level 4, 1.2 % at
+level 3.
 """
 
 import subprocess
@@ -94,19 +95,20 @@ def test_a_growing_sphere_follows_the_radial_law(beta, gamma):
 def test_volume_balance_of_the_oblate_spheroid():
     r"""The paper's 3D model (Q = 1.25, alpha = 1, beta = 0, gamma = 0.1) from the oblate
     spheroid (1, 0.5, 1): the volume gained over t in [0, 0.1] against the integral of
-    :math:`Q|\Gamma| - |\Omega| + \gamma\oint\kappa\,dA`, within 1 % on the level-4
-    surface at dt = 0.005 (measured -0.60 %; -0.52 % at dt = 0.0025, the 0.44 % of the
-    weighted normals left as dt goes to 0; -2.0 % on the level-3 surface)."""
+    :math:`Q|\Gamma| - |\Omega| + \gamma\oint\kappa\,dA`, within 0.5 % on the level-5
+    surface at dt = 0.005 (measured -0.30 %, -0.21 % at dt = 0.0025; on the level-4
+    surface -0.60 % and -0.52 %, the 0.44 % of the paper's weighted normals left as dt
+    goes to 0, a quarter of that per level; -2.0 % on the level-3 surface)."""
     model = Model(Q=1.25, alpha=1.0, beta=0.0, gamma=0.1)
     stepper = SurfaceStepper(model, Ellipsoid((1.0, 0.5, 1.0)),
-                             ParametricConfig(0.005, 2562, 0.1))
+                             ParametricConfig(0.005, 10242, 0.1))
     memory = MemoryTracker(stepper)
     state, reason = run(stepper, 0.1, [memory])
     assert reason == "done"
     t, volume, rhs = memory.column("t"), memory.column("area"), memory.column("mass_rhs")
     gained = volume[-1] - volume[0]
     integral = np.sum(0.5 * (rhs[1:] + rhs[:-1]) * np.diff(t))
-    assert gained == pytest.approx(integral, rel=1e-2)
+    assert gained == pytest.approx(integral, rel=5e-3)
     assert volume[0] == pytest.approx(4 / 3 * np.pi * 0.5, rel=1e-12)
 
 
