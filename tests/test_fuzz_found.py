@@ -202,6 +202,24 @@ def test_one_step_far_past_t_end(tmp_path, capsys):
     assert "done at t = 1e+08 after 1 steps" in out
 
 
+def test_a_step_to_1e308_past_a_short_period():
+    # found by the explore profile: parametric.dt = 1e308 (the parametric solver has no
+    # step bound), so the next snapshot index t / snapshot_every overflowed to inf:
+    # "cannot convert float infinity to integer"
+    from types import SimpleNamespace
+
+    from phasetumour.core.trackers import SnapshotTracker
+
+    written = []
+    writer = SimpleNamespace(write_snapshot=lambda t, arrays, **kw: written.append(t))
+    tracker = SnapshotTracker(writer, SimpleNamespace(dt=1e308, snapshot=lambda s: {}), 1e-3)
+    state = SimpleNamespace(t=0.0, step=0)
+    tracker.start(state, None)
+    state.t, state.step = 1e308, 1
+    tracker.step(state)
+    assert written == [0.0, 1e308]
+
+
 @pytest.mark.parametrize("dt, every", [(0.002, 0.01), (0.003, 0.01), (0.002, 0.004),
                                        (0.1, 0.03), (1e-3, 1e-3), (0.7, 0.1)])
 def test_snapshot_times_are_those_counting_gave(dt, every):

@@ -98,8 +98,11 @@ class SnapshotTracker:
         # The next snapshot time after t, by division: counting up to it hung when one
         # step went far past t_end (dt = 1e8 for t_end = 0.004, allowed for a tiny
         # beta). Round-off moves the quotient by one at most.
+        # A step of 1e308 past a period of 1e-3 overflows the quotient: no snapshot
+        # time is left before the end then.
+        quotient = (state.t + self._slack()) / self.every
         self.next_index = max(self.next_index,
-                              math.floor((state.t + self._slack()) / self.every))
+                              math.floor(quotient) if math.isfinite(quotient) else 2**63)
         for _ in range(3):
             if self.next_index * self.every - self._slack() > state.t:
                 return
