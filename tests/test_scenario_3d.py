@@ -81,6 +81,10 @@ def test_a_3d_scenario_builds_its_shape():
     ({"top": {"dimension": 3}}, "initial.shape", "'circle' is a 2D shape"),
     ({"initial": {"shape": "sphere", "radius": 1.0}}, "initial.shape",
      "'sphere' is a 3D shape but dimension = 2 (the default)"),
+    # found by fuzzing: the shape is what is wrong, not its three semi-axes
+    ({"top": {"dimension": 3}, "initial": {"shape": "ellipse", "semi_axes": [1.0, 0.5, 1.0],
+                                           "radius": None}},
+     "initial.shape", "'ellipse' is a 2D shape but dimension = 3"),
     ({"top": {"dimension": 4}}, "dimension", "be 2 or 3"),
     ({"top": {"dimension": 3.0}}, "dimension", "must be an integer"),
     ({"top": {"dimension": 3},

@@ -65,14 +65,22 @@ def _check_curvature(doc: dict) -> None:
         )
 
 
-def _check_dimension(doc: dict) -> None:
-    dim, shape = doc["dimension"], doc["initial"]["shape"]
+def _check_shape_dimension(dim: int, initial: Any) -> None:
+    """Refuse a shape of the other dimension before its keys are read: a 3D file whose
+    shape says "ellipse" is wrong in its shape, not in its three semi-axes."""
+    shape = initial.get("shape") if isinstance(initial, dict) else None
+    if not isinstance(shape, str) or shape not in SHAPE_TABLE:
+        return  # the table's own validation says what is wrong
     if SHAPE_TABLE[shape].dimension != dim:
         given = "" if dim == 3 else " (the default)"
         raise scenario_error(
             "initial.shape",
             f"{shape!r} is a {SHAPE_TABLE[shape].dimension}D shape but dimension = {dim}"
             f"{given}, which takes " + ", ".join(map(repr, shapes_of(dim))))
+
+
+def _check_dimension(doc: dict) -> None:
+    dim = doc["dimension"]
     known = solvers()
     for key, names in (("solver", [doc["solver"]]), ("paper_solvers", doc["paper_solvers"])):
         for name in names:
@@ -144,6 +152,7 @@ def _validate(doc: dict) -> dict:
     tables = _tables()
     top = {k: v for k, v in doc.items() if k not in tables}
     clean = _validate_table("", top, _TOP)
+    _check_shape_dimension(clean["dimension"], doc.get("initial"))
     known = solvers()
     tables_of = {s.table for s in known.values()}  # the solvers' tables
     optional = tables_of - {known[clean["solver"]].table}
