@@ -294,3 +294,10 @@ def test_a_damaged_run_file_is_replaced_not_called_in_use(tmp_path, capsys):
                               "--set", "phase_field.dt=0.002", "--quiet")
     assert status == 0, err
     assert main(["show", str(out / "radial-a1-b0.1.h5")]) == 0
+
+
+@pytest.mark.parametrize("name", ["\ud800", "a\x00b"])
+def test_a_scenario_file_name_no_file_system_holds(capsys, name):
+    # found by the explore profile: a lone surrogate was a UnicodeEncodeError traceback
+    # from pathlib (a NUL was a ValueError)
+    assert "not a file name" in refused_by_cli(capsys, "run", name)

@@ -130,6 +130,9 @@ def load_scenario(
         raise ScenarioError(f"{path}: cannot read scenario file: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
         raise ScenarioError(f"{path}: cannot read scenario file: not UTF-8 text") from None
+    except (UnicodeEncodeError, ValueError):
+        # a name the file system cannot hold: a lone surrogate (found by fuzzing), a NUL
+        raise ScenarioError(f"{str(path)!r}: not a file name") from None
     return loads_scenario(text, overrides, t_end, path=str(path))
 
 
