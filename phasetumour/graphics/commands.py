@@ -73,9 +73,11 @@ def cmd_compare(args):
     from .figures import is_3d_run, save
 
     a, b = load(args.a), load(args.b)
-    for run in (a, b):
-        if is_3d_run(run):  # its distances are between curves in the plane
-            raise UserError(f"compare: {run.path} is a 3D run; compare takes 2D runs")
+    if is_3d_run(a) != is_3d_run(b):
+        raise UserError(f"compare: {args.a} and {args.b} are not both 2D or both 3D runs")
+    if is_3d_run(a):  # volumes and the distance of the surfaces (graphics/compare3d.py)
+        from .compare3d import compare_figure_3d as compare_figure
+        from .compare3d import format_rows_3d as format_rows
     times = check_times(b, check_times(a, args.times))
     try:
         fig, rows = compare_figure(a, b, times)
