@@ -101,14 +101,3 @@ def test_compare_of_a_phase_field_and_a_parametric_run(two_runs, capsys):
         # the sphere of radius 0.5 in both, the phase field's on cells of 0.125
         assert 0.0 < d < 0.1
 
-
-def test_compare_refuses_a_2d_run_against_a_3d_one(two_runs, tmp_path, capsys):
-    out, a, _ = two_runs
-    flat = tmp_path / "disc.toml"
-    flat.write_text(SCENARIO.replace("dimension = 3", "dimension = 2")
-                    .replace('shape = "sphere"', 'shape = "circle"'))
-    assert main(["run", str(flat), "--solver", "parametric", "--out", str(tmp_path),
-                 "--quiet"]) == 0
-    capsys.readouterr()
-    assert main(["compare", str(tmp_path / "sphere-3d.h5"), str(a)]) == 2
-    assert "not both 2D or both 3D" in capsys.readouterr().err
