@@ -85,10 +85,28 @@ def hausdorff_3d(XA, FA, XB, FB, spacing=None):
         return float("nan"), float("nan")
     if spacing is None:
         spacing = SPACING * min(median_edge(XA, FA), median_edge(XB, FB))
-    pa, pb = sample_triangles(XA, FA, spacing), sample_triangles(XB, FB, spacing)
-    ab = cKDTree(pb).query(pa, workers=1)[0].max()
-    ba = cKDTree(pa).query(pb, workers=1)[0].max()
+    ab = _directed(XA, FA, cKDTree(sample_triangles(XB, FB, spacing)), spacing)
+    ba = _directed(XB, FB, cKDTree(sample_triangles(XA, FA, spacing)), spacing)
     return float(max(ab, ba)), float(spacing)
+
+
+def _directed(X, F, tree, spacing):
+    """``max dist(a, P_B)`` over the samples ``a`` of ``X[F]``, ``tree`` that of ``P_B``.
+
+    The same number as querying every sample, from fewer: the vertices' distances ``M``
+    are a lower bound, and no sample of a triangle of longest edge ``l`` is further than
+    its farthest vertex's distance plus ``l/sqrt(3) + spacing/sqrt(3)`` (a point within
+    ``l/sqrt(3)`` of a vertex, ``dist(., B)`` within ``spacing/sqrt(3)`` of ``dist(., P_B)``),
+    so only the triangles that can reach ``M`` are sampled. Far apart fronts made every
+    query slow: 6.6 million a snapshot took minutes."""
+    X, F = np.asarray(X, dtype=float), np.asarray(F, dtype=np.int64)
+    near = tree.query(X, workers=1)[0][F]  # (m, 3)
+    top = float(near.max())
+    reach = near.max(axis=1) + (_edges(X, F).max(axis=1) + spacing) / np.sqrt(3.0)
+    keep = F[reach >= top]
+    if len(keep) == 0:
+        return top
+    return max(top, float(tree.query(sample_triangles(X, keep, spacing), workers=1)[0].max()))
 
 
 def front(run, snapshot):
