@@ -70,7 +70,8 @@ def test_a_shifted_sphere_is_its_shift_away():
     shift = np.array([0.3, -0.2, 0.1])
     d, _ = hausdorff_3d(X, F, X + shift, F, SPACING)
     assert abs(d - np.linalg.norm(shift)) <= sampling_bound(SPACING)
-    assert hausdorff_3d(X, F, X, F)[0] == 0.0
+    d, spacing = hausdorff_3d(X, F, X, F)  # the default spacing
+    assert 0.0 <= d <= sampling_bound(spacing)
 
 
 @pytest.fixture(scope="module")

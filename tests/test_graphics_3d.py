@@ -238,9 +238,10 @@ def test_plot_draws_the_3d_panels(run_3d, tmp_path, capsys):
     assert err.count("\n") == 0 and "--times 7" in err
     capsys.readouterr()
     # a 3D run against itself (tests/test_compare_3d.py has the two solvers): no distance
+    # beyond the sampling bound
     assert main(["compare", str(run_3d), str(run_3d), "--out", str(tmp_path)]) == 0
-    rows = capsys.readouterr().out.splitlines()[1:-1]
-    assert rows and all(float(row.split()[4]) == 0.0 for row in rows)
+    rows = [row.split() for row in capsys.readouterr().out.splitlines()[1:-1]]
+    assert rows and all(0.0 <= float(r[4]) <= float(r[5]) for r in rows)
 
 
 def test_movie_of_a_3d_run_has_a_frame_per_snapshot(run_3d, tmp_path, capsys):

@@ -90,23 +90,34 @@ def hausdorff_3d(XA, FA, XB, FB, spacing=None):
     return float(max(ab, ba)), float(spacing)
 
 
-def _directed(X, F, tree, spacing):
-    """``max dist(a, P_B)`` over the samples ``a`` of ``X[F]``, ``tree`` that of ``P_B``.
+def _split(corners):
+    """Each triangle (m, 3, 3) into four by its edges' midpoints."""
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    ab, bc, ca = 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a)
+    return np.concatenate([np.stack(t, axis=1) for t in
+                           ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))])
 
-    The same number as querying every sample, from fewer: the vertices' distances ``M``
-    are a lower bound, and no sample of a triangle of longest edge ``l`` is further than
-    its farthest vertex's distance plus ``l/sqrt(3) + spacing/sqrt(3)`` (a point within
-    ``l/sqrt(3)`` of a vertex, ``dist(., B)`` within ``spacing/sqrt(3)`` of ``dist(., P_B)``),
-    so only the triangles that can reach ``M`` are sampled. Far apart fronts made every
-    query slow: 6.6 million a snapshot took minutes."""
-    X, F = np.asarray(X, dtype=float), np.asarray(F, dtype=np.int64)
-    near = tree.query(X, workers=1)[0][F]  # (m, 3)
-    top = float(near.max())
-    reach = near.max(axis=1) + (_edges(X, F).max(axis=1) + spacing) / np.sqrt(3.0)
-    keep = F[reach >= top]
-    if len(keep) == 0:
-        return top
-    return max(top, float(tree.query(sample_triangles(X, keep, spacing), workers=1)[0].max()))
+
+def _directed(X, F, tree, spacing):
+    """``max dist(a, P_B)`` over samples ``a`` of ``X[F]``, ``tree`` that of ``P_B``,
+    within ``spacing/sqrt(3)`` of ``sup dist(a, B)``.
+
+    The triangles are split by midpoints (a barycentric lattice of step 2^k) only where
+    the maximum can be: the corners' largest distance ``M`` is a lower bound, and no
+    point of a triangle of longest edge ``l`` is further from ``P_B`` than its farthest
+    corner plus ``(l + spacing)/sqrt(3)``, so the others are dropped; the rest are split
+    until ``l <= spacing``. Sampling every triangle instead took 2 minutes a snapshot on
+    far apart fronts (6.6 million slow queries)."""
+    corners = np.asarray(X, dtype=float)[np.asarray(F, dtype=np.int64)]
+    top = 0.0
+    while len(corners):
+        near = tree.query(corners.reshape(-1, 3), workers=1)[0].reshape(-1, 3)
+        top = max(top, float(near.max()))
+        longest = np.linalg.norm(corners - np.roll(corners, -1, axis=1), axis=2).max(axis=1)
+        keep = (near.max(axis=1) + (longest + spacing) / np.sqrt(3.0) >= top) & (
+            longest > spacing)
+        corners = _split(corners[keep])
+    return top
 
 
 def front(run, snapshot):
