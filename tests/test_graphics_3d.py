@@ -241,7 +241,7 @@ def test_plot_draws_the_3d_panels(run_3d, tmp_path, capsys):
     # beyond the sampling bound
     assert main(["compare", str(run_3d), str(run_3d), "--out", str(tmp_path)]) == 0
     rows = [row.split() for row in capsys.readouterr().out.splitlines()[1:-1]]
-    assert rows and all(0.0 <= float(r[4]) <= float(r[5]) for r in rows)
+    assert rows and all(0.0 <= float(r[4]) <= 1.01 * float(r[5]) for r in rows)
 
 
 def test_movie_of_a_3d_run_has_a_frame_per_snapshot(run_3d, tmp_path, capsys):

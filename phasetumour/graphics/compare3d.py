@@ -194,5 +194,5 @@ def format_rows_3d(a, b, rows):
              f"B = {b.name} ({b.solver})"]
     for t, va, vb, d, bound in rows:
         lines.append(f"{t:>8g} {va:>14.6g} {vb:>14.6g} {(va - vb) / vb:>+12.2%} "
-                     f"{d:>10.4g} {bound:>8.2g}")
+                     f"{d:>10.4g} {bound:>8.3g}")
     return "\n".join(lines)
