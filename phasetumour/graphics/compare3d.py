@@ -21,7 +21,9 @@ it lies within :math:`\delta = s/\sqrt{3}` of a sample (a triangle of longest ed
 .. math::
     |d_H(P_A, P_B) - d_H(A, B)| \le 2\delta = 2 s / \sqrt{3}
 
-(:func:`sampling_bound`). By default :math:`s` is a quarter of the shorter of the two
+(:func:`sampling_bound`). The query side is sampled adaptively (:func:`_directed`:
+midpoint splits, the same lattice at :math:`n = 2^k`, only where the maximum can be),
+which gives the same bound for a fraction of the queries. By default :math:`s` is a quarter of the shorter of the two
 meshes' median edges (the marching cubes' one is about the finest cell).
 """
 
