@@ -210,14 +210,20 @@ def validated(vertices, h):
 
 
 def _split(q):
-    """Every edge of the polygon ``q`` (cell units) cut at the grid lines it crosses.
+    """Every edge of the polygon ``q`` (cell units) cut at the grid lines it crosses
+    (:func:`split_segments` of its edges)."""
+    return split_segments(q, shifted(q, -1))
 
-    Returns the edge, parameter range ``t0 < t1`` and end points ``P0, P1`` of each
-    sub-segment of positive length, in order along the polygon. Points on a grid line
+
+def split_segments(a, b, tiny=TINY):
+    """Every segment from ``a[i]`` to ``b[i]`` cut at the integer lines of both
+    coordinates it crosses.
+
+    Returns the segment, parameter range ``t0 < t1`` and end points ``P0, P1`` of each
+    sub-segment longer than ``tiny``, in order along each segment. Points on a grid line
     get that line's coordinate exactly.
     """
-    n = len(q)
-    a, b = q, shifted(q, -1)
+    n = len(a)
     d = b - a
     edges, ts, points = [np.arange(n), np.arange(n)], [np.zeros(n), np.ones(n)], [a, b]
     for axis in (0, 1):
@@ -237,7 +243,7 @@ def _split(q):
     e, t, p = e[order], t[order], p[order]
     same = e[1:] == e[:-1]
     e0, t0, t1, p0, p1 = e[:-1][same], t[:-1][same], t[1:][same], p[:-1][same], p[1:][same]
-    keep = np.hypot(*(p1 - p0).T) > TINY
+    keep = np.hypot(*(p1 - p0).T) > tiny
     return e0[keep], t0[keep], t1[keep], p0[keep], p1[keep]
 
 

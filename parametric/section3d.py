@@ -29,7 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["sections", "split_segments", "face_areas", "apertures"]
+from .cutcell import split_segments
+
+__all__ = ["sections", "face_areas", "apertures"]
 
 #: Sub-segments shorter than this (in cells) are dropped.
 TINY = 1e-13
@@ -79,36 +81,6 @@ def sections(q, faces, axis):
     return plane, p0, p1
 
 
-def split_segments(p0, p1):
-    """Every segment cut at the integer lines of both coordinates it crosses.
-
-    Returns the segment, and the end points of each sub-segment of positive length;
-    points on a line get that line's coordinate exactly.
-    """
-    n = p0.shape[0]
-    d = p1 - p0
-    segs, ts, points = [np.arange(n), np.arange(n)], [np.zeros(n), np.ones(n)], [p0, p1]
-    for ax in (0, 1):
-        lo, hi = np.minimum(p0[:, ax], p1[:, ax]), np.maximum(p0[:, ax], p1[:, ax])
-        first = np.floor(lo).astype(np.int64) + 1
-        count = np.maximum(np.ceil(hi).astype(np.int64) - first, 0)
-        e = np.repeat(np.arange(n), count)
-        k = first[e] + np.arange(e.size) - np.repeat(np.cumsum(count) - count, count)
-        t = (k - p0[e, ax]) / d[e, ax]
-        p = p0[e] + t[:, None] * d[e]
-        p[:, ax] = k
-        segs.append(e)
-        ts.append(t)
-        points.append(p)
-    e, t, p = np.concatenate(segs), np.concatenate(ts), np.concatenate(points)
-    order = np.lexsort((t, e))
-    e, p = e[order], p[order]
-    same = e[1:] == e[:-1]
-    e0, a, b = e[:-1][same], p[:-1][same], p[1:][same]
-    keep = np.hypot(*(b - a).T) > TINY
-    return e0[keep], a[keep], b[keep]
-
-
 def face_areas(plane, p0, p1, shape):
     r"""Green's theorem along the columns: the area inside the section in every face.
 
@@ -146,6 +118,6 @@ def apertures(q, faces, shape):
     for axis in range(3):
         b, c = (axis + 1) % 3, (axis + 2) % 3
         plane, p0, p1 = sections(q, faces, axis)
-        seg, a0, a1 = split_segments(p0, p1)
+        seg, _, _, a0, a1 = split_segments(p0, p1, TINY)
         out.append(face_areas(plane[seg], a0, a1, (shape[axis] + 1, shape[b], shape[c])))
     return out
