@@ -35,6 +35,18 @@ def matching_times(a, b):
     return [s.t for s in a.snapshots if any(same_time(s.t, r.t) for r in b.snapshots)]
 
 
+def shown_times(a, b, times=None, shown=4):
+    """The snapshot times both runs stored, and those to draw: up to ``shown`` of them
+    spread out, or each of ``times`` moved to the nearest of them."""
+    common = matching_times(a, b)
+    if not common:
+        raise ValueError("the two runs have no snapshot time in common")
+    if times is None:
+        return common, spread(common, shown)
+    c = np.array(common)
+    return common, sorted({float(c[np.argmin(np.abs(c - t))]) for t in times})
+
+
 def hausdorff(lines_a, lines_b):
     """Symmetric Hausdorff distance between two sets of polylines."""
     if not lines_a or not lines_b:
@@ -57,16 +69,8 @@ def distances(a, b, times):
 def compare_figure(a, b, times=None, shown=4):
     """Panels at up to ``shown`` common times (or ``times``), then the histories and the
     distance between the interfaces at every common time."""
-    common = matching_times(a, b)
-    if not common:
-        raise ValueError("the two runs have no snapshot time in common")
+    common, times = shown_times(a, b, times, shown)
     rows = distances(a, b, common)
-    if times is None:
-        times = spread(common, shown)
-    else:
-        # each requested time to the nearest time both runs stored
-        c = np.array(common)
-        times = sorted({float(c[np.argmin(np.abs(c - t))]) for t in times})
     under, over = under_over(a, b)
     snaps_u, snaps_o = under.nearest(times), over.nearest(times)
     box_u, box_o = box_of(under), box_of(over)

@@ -32,8 +32,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from . import panels
-from .compare import matching_times
-from .figures import box_of, spread, under_over
+from .compare import shown_times
+from .figures import box_of, under_over
 from .surfaces import section, surface
 
 #: The sample spacing as a fraction of the shorter median edge of the two meshes
@@ -143,15 +143,8 @@ def distances_3d(a, b, times, spacing=None):
 def compare_figure_3d(a, b, times=None, shown=3, spacing=None):
     """Volumes, their relative difference and the Hausdorff distance on top; the z = 0
     sections of both at up to ``shown`` common times (or ``times``) below."""
-    common = matching_times(a, b)
-    if not common:
-        raise ValueError("the two runs have no snapshot time in common")
+    common, times = shown_times(a, b, times, shown)
     rows = distances_3d(a, b, common, spacing)
-    if times is None:
-        times = spread(common, shown)
-    else:
-        c = np.array(common)
-        times = sorted({float(c[np.argmin(np.abs(c - t))]) for t in times})
     under, over = under_over(a, b)
     cuts_u = [section(s) for s in under.nearest(times)]
     cuts_o = [section(s) for s in over.nearest(times)]
