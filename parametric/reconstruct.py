@@ -15,6 +15,52 @@ __all__ = ["reconstruct", "reconstruct_reference", "fit_values"]
 
 
 @jit
+def add_row(normal, rhs, row, weight, value):
+    """Add the least-squares row ``row`` with weight ``weight`` and datum ``value`` to
+    the normal equations (upper triangle of ``normal``) and their right-hand side."""
+    n = rhs.size
+    for a in range(n):
+        wa = weight * row[a]
+        rhs[a] += wa * value
+        for b in range(a, n):
+            normal[a, b] += wa * row[b]
+
+
+@jit
+def solve_normal(normal, rhs):
+    """Solve the normal equations in place (``rhs`` becomes the coefficients), their
+    diagonal raised by 1e-10 of its trace so that a point with few cells stays solvable:
+    Cholesky reading the upper triangle and writing the lower factor."""
+    n = rhs.size
+    trace = 0.0
+    for a in range(n):
+        trace += normal[a, a]
+    for a in range(n):
+        normal[a, a] += 1e-10 * trace
+    for a in range(n):
+        d = normal[a, a]
+        for b in range(a):
+            d -= normal[a, b] * normal[a, b]
+        d = np.sqrt(d)
+        normal[a, a] = d
+        for b in range(a + 1, n):
+            t = normal[a, b]
+            for e in range(a):
+                t -= normal[b, e] * normal[a, e]
+            normal[b, a] = t / d
+    for a in range(n):
+        t = rhs[a]
+        for b in range(a):
+            t -= normal[a, b] * rhs[b]
+        rhs[a] = t / normal[a, a]
+    for a in range(n - 1, -1, -1):
+        t = rhs[a]
+        for b in range(a + 1, n):
+            t -= normal[b, a] * rhs[b]
+        rhs[a] = t / normal[a, a]
+
+
+@jit
 def fit_values(px, py, rx, ry, nx, ny, data_g, origin_x, origin_y, h, index, cell_x, cell_y,
                fraction, u, alpha, small, radius, robin_weight, out):
     r"""``out[m]``: the constant of the fit at point ``m`` (see :func:`reconstruct`).
@@ -53,49 +99,15 @@ def fit_values(px, py, rx, ry, nx, ny, data_g, origin_x, origin_y, h, index, cel
                     w *= 1e-2
                 row[0], row[1], row[2] = 1.0, xi, eta
                 row[3], row[4], row[5] = xi * xi, xi * eta, eta * eta
-                for a in range(6):
-                    wa = w * row[a]
-                    rhs[a] += wa * u[c]
-                    for b in range(a, 6):
-                        normal[a, b] += wa * row[b]
+                add_row(normal, rhs, row, w, u[c])
         # the Robin row h (d/dn + 1/alpha) q at R
         x, y, ex, ey = rx[m], ry[m], nx[m], ny[m]
         row[0], row[1], row[2] = s, ex + s * x, ey + s * y
         row[3] = 2.0 * x * ex + s * x * x
         row[4] = y * ex + x * ey + s * x * y
         row[5] = 2.0 * y * ey + s * y * y
-        for a in range(6):
-            wa = robin_weight * row[a]
-            rhs[a] += wa * data_g[m]
-            for b in range(a, 6):
-                normal[a, b] += wa * row[b]
-        trace = 0.0
-        for a in range(6):
-            trace += normal[a, a]
-        for a in range(6):
-            normal[a, a] += 1e-10 * trace
-        # Cholesky, upper triangle read, lower factor written in place
-        for a in range(6):
-            d = normal[a, a]
-            for b in range(a):
-                d -= normal[a, b] * normal[a, b]
-            d = np.sqrt(d)
-            normal[a, a] = d
-            for b in range(a + 1, 6):
-                t = normal[a, b]
-                for e in range(a):
-                    t -= normal[b, e] * normal[a, e]
-                normal[b, a] = t / d
-        for a in range(6):
-            t = rhs[a]
-            for b in range(a):
-                t -= normal[a, b] * rhs[b]
-            rhs[a] = t / normal[a, a]
-        for a in range(5, -1, -1):
-            t = rhs[a]
-            for b in range(a + 1, 6):
-                t -= normal[b, a] * rhs[b]
-            rhs[a] = t / normal[a, a]
+        add_row(normal, rhs, row, robin_weight, data_g[m])
+        solve_normal(normal, rhs)
         out[m] = rhs[0]
 
 

@@ -22,6 +22,8 @@ import numpy as np
 
 from phasetumour.core.jit import jit
 
+from .reconstruct import add_row, solve_normal
+
 __all__ = ["reconstruct", "reconstruct_reference", "fit_values", "vertex_normals"]
 
 
@@ -97,45 +99,11 @@ def fit_values(points, robin, normals, data_g, origin, h, index, centre, fractio
                     if fraction[c] < small:
                         w *= 1e-2
                     _basis(x, y, z, row)
-                    for a in range(10):
-                        wa = w * row[a]
-                        rhs[a] += wa * u[c]
-                        for b in range(a, 10):
-                            normal[a, b] += wa * row[b]
+                    add_row(normal, rhs, row, w, u[c])
         _robin_row(robin[m, 0], robin[m, 1], robin[m, 2], normals[m, 0], normals[m, 1],
                    normals[m, 2], s, row)
-        for a in range(10):
-            wa = robin_weight * row[a]
-            rhs[a] += wa * data_g[m]
-            for b in range(a, 10):
-                normal[a, b] += wa * row[b]
-        trace = 0.0
-        for a in range(10):
-            trace += normal[a, a]
-        for a in range(10):
-            normal[a, a] += 1e-10 * trace
-        # Cholesky: upper triangle read, lower factor written in place
-        for a in range(10):
-            d = normal[a, a]
-            for b in range(a):
-                d -= normal[a, b] * normal[a, b]
-            d = np.sqrt(d)
-            normal[a, a] = d
-            for b in range(a + 1, 10):
-                t = normal[a, b]
-                for e in range(a):
-                    t -= normal[b, e] * normal[a, e]
-                normal[b, a] = t / d
-        for a in range(10):
-            t = rhs[a]
-            for b in range(a):
-                t -= normal[a, b] * rhs[b]
-            rhs[a] = t / normal[a, a]
-        for a in range(9, -1, -1):
-            t = rhs[a]
-            for b in range(a + 1, 10):
-                t -= normal[b, a] * rhs[b]
-            rhs[a] = t / normal[a, a]
+        add_row(normal, rhs, row, robin_weight, data_g[m])
+        solve_normal(normal, rhs)
         out[m] = rhs[0]
 
 
