@@ -42,3 +42,32 @@ def test_a_diagonal_contact_neither_joins_nor_closes_a_hole():
     assert topology.euler_characteristic(grid, phi) == 2
     phi[(grid.i == 7) & (grid.j == 8)] = 1.0  # now an L of three: one component
     assert topology.euler_characteristic(grid, phi) == 1
+
+
+def _gray_reference(tissue):
+    """Gray's chi of a pixel image (True = tissue, 4-connected) by numpy."""
+    a, b = tissue[:-1, :-1], tissue[1:, :-1]
+    d, f = tissue[:-1, 1:], tissue[1:, 1:]
+    count = a.astype(int) + b + d + f
+    n1, n3 = np.sum(count == 1), np.sum(count == 3)
+    n_diagonal = np.sum((count == 2) & (a == f))
+    return (n1 - n3 + 2 * n_diagonal) / 4
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_euler_characteristic_matches_a_numpy_count_on_random_pixels(seed):
+    """Random speckle (many components, holes and diagonal contacts) on a uniform
+    lattice, kept off the box's edge: the band kernel against Gray's formula over every
+    block of the image."""
+    levels = Levels.from_sizes(1.0, 1 / 32, 1 / 32, 1 / 32)
+    grid = grid_for_shape(levels, lambda x, y: -np.ones_like(x), 0.0)
+    n = 1 << grid.max_level
+    assert grid.n_cells == n * n
+    rng = np.random.default_rng(seed)
+    image = np.zeros((n, n), dtype=bool)
+    image[2:-2, 2:-2] = rng.random((n - 4, n - 4)) < 0.3 + 0.1 * seed
+    phi = np.where(image[grid.i, grid.j], rng.uniform(0.01, 1.0, grid.n_cells),
+                   -rng.uniform(0.0, 1.0, grid.n_cells))
+    expected = _gray_reference(image)
+    assert expected == int(expected)
+    assert topology.euler_characteristic(grid, phi) == expected

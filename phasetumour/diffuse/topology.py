@@ -21,26 +21,30 @@ from ..core.errors import SimulationError
 from ..core.jit import jit, unsigned
 
 
+NOT_FINEST = -(1 << 40)
+
+
 @jit
-def _neighbour(indptr, indices, level, i, j, c, di, dj):
-    """The leaf of the same level at (i + di, j + dj) next to leaf ``c``, or -1."""
-    for k in range(indptr[c], indptr[c + 1]):
+def _sides(indptr, indices, level, i, j, c, out):
+    """``out``: the leaves of ``c``'s level west, east, south and north of leaf ``c``
+    (-1 where there is none), from one pass over its stencil row."""
+    for d in range(4):
+        out[d] = -1
+    for k in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
         n = indices[k]
-        if level[n] == level[c] and i[n] == i[c] + di and j[n] == j[c] + dj:
-            return n
-    return -1
+        if level[n] != level[c]:
+            continue
+        di, dj = i[n] - i[c], j[n] - j[c]
+        if dj == 0 and (di == -1 or di == 1):
+            out[(di + 1) // 2] = n
+        elif di == 0 and (dj == -1 or dj == 1):
+            out[2 + (dj + 1) // 2] = n
 
 
 @jit
-def _block(indptr, indices, level, i, j, phi, c):
-    """Gray's count of the block anchored at leaf ``c`` (its lower-left pixel), or
-    -1 << 40 if the block reaches a coarser leaf."""
-    e = _neighbour(indptr, indices, level, i, j, c, 1, 0)
-    n = _neighbour(indptr, indices, level, i, j, c, 0, 1)
-    ne = _neighbour(indptr, indices, level, i, j, e, 0, 1) if e >= 0 else -1
-    if e < 0 or n < 0 or ne < 0:
-        return -(1 << 40)
-    a, b, d, f = phi[c] > 0.0, phi[e] > 0.0, phi[n] > 0.0, phi[ne] > 0.0
+def _gray(a, b, d, f):
+    """Gray's count of one 2x2 block (lower left, lower right, upper left, upper right
+    pixel in the tissue)."""
     count = int(a) + int(b) + int(d) + int(f)
     if count == 1:
         return 1
@@ -54,40 +58,51 @@ def _block(indptr, indices, level, i, j, phi, c):
 @jit
 def euler_blocks(indptr, indices, level, i, j, phi, finest):
     """Gray's sum :math:`n_1 - n_3 + 2n_d` over the mixed 2x2 blocks of the finest
-    lattice; -1 << 40 if a mixed block reaches a coarser leaf.
+    lattice; ``NOT_FINEST`` if a mixed block reaches a coarser leaf or the box's edge.
 
-    A mixed block has two face neighbours of opposite signs, so one of its pixels has a
-    face neighbour of the other sign: the blocks visited are the four around each such
-    pixel, each once.
+    A mixed block holds a face between a tissue pixel and one outside, so it is one of
+    the four blocks around a tissue pixel with a face neighbour outside: those are the
+    blocks visited, each once. The eight neighbours of such a pixel come from three
+    stencil rows (its own, its west and its east neighbour's).
     """
     n_cells = level.size
     visited = np.zeros(n_cells, dtype=np.bool_)
+    centre, west, east = np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64)
     total = 0
     for c in range(n_cells):
-        sign = phi[c] > 0.0
+        if not phi[c] > 0.0:
+            continue
         edge = False
         for k in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
-            if (phi[unsigned(indices[k])] > 0.0) != sign:
+            if not phi[unsigned(indices[k])] > 0.0:
                 edge = True
                 break
         if not edge:
             continue
         if level[c] != finest:
-            return -(1 << 40)
-        w = _neighbour(indptr, indices, level, i, j, c, -1, 0)
-        s = _neighbour(indptr, indices, level, i, j, c, 0, -1)
-        sw = _neighbour(indptr, indices, level, i, j, w, 0, -1) if w >= 0 else -1
-        for anchor in (c, w, s, sw):
-            if anchor < 0:
-                # a coarser leaf (or the edge of the box) next to a change of sign
-                return -(1 << 40)
-            if visited[anchor]:
-                continue
-            visited[anchor] = True
-            count = _block(indptr, indices, level, i, j, phi, anchor)
-            if count == -(1 << 40):
-                return count
-            total += count
+            return NOT_FINEST
+        _sides(indptr, indices, level, i, j, c, centre)
+        w, e, s, n = centre[0], centre[1], centre[2], centre[3]
+        if w < 0 or e < 0 or s < 0 or n < 0:
+            return NOT_FINEST
+        _sides(indptr, indices, level, i, j, w, west)
+        _sides(indptr, indices, level, i, j, e, east)
+        sw, nw, se, ne = west[2], west[3], east[2], east[3]
+        if sw < 0 or nw < 0 or se < 0 or ne < 0:
+            return NOT_FINEST
+        # the blocks anchored (by their lower-left pixel) at c, w, s and sw
+        if not visited[c]:
+            visited[c] = True
+            total += _gray(True, phi[e] > 0.0, phi[n] > 0.0, phi[ne] > 0.0)
+        if not visited[w]:
+            visited[w] = True
+            total += _gray(phi[w] > 0.0, True, phi[nw] > 0.0, phi[n] > 0.0)
+        if not visited[s]:
+            visited[s] = True
+            total += _gray(phi[s] > 0.0, phi[se] > 0.0, True, phi[e] > 0.0)
+        if not visited[sw]:
+            visited[sw] = True
+            total += _gray(phi[sw] > 0.0, phi[s] > 0.0, phi[w] > 0.0, True)
     return total
 
 
@@ -96,7 +111,7 @@ def euler_characteristic(grid, phi):
     lattice, so a diagonal contact neither joins two components nor closes a hole)."""
     total = euler_blocks(grid.stencil.indptr, grid.stencil.indices, grid.level, grid.i,
                          grid.j, np.ascontiguousarray(phi, dtype=np.float64), grid.max_level)
-    if total == -(1 << 40):
+    if total == NOT_FINEST:
         raise SimulationError("the diffuse interface has left the finest cells")
     if total % 4:
         raise AssertionError(f"Gray's block sum {total} is not a multiple of 4")
