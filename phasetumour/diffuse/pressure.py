@@ -18,7 +18,10 @@ the masking where :math:`\varphi = -1`), whose residual is what one step changed
 solve on the same grid stops once that residual is reduced by ``step_tol`` (or below
 ``tol`` times the right-hand side): the pressure then lags the exact one of the step by
 a fraction ``step_tol`` of what one first-order step of the velocity
-:math:`V = u/\alpha` changes anyway. The first solve on a grid goes to ``tol``.
+:math:`V = u/\alpha` changes anyway. The first solve on a new grid starts from the
+pressure carried over from the old one and stops at the same residual as the solves
+before it: ``step_tol`` times their last warm start's (relative to the right-hand
+side). Only the very first solve, from zero, goes to ``tol``.
 Measured on three radial scenarios to t = 0.5 (radial-a1-b0.1, its consistent twin and
 radial-a1-g0.1): ``step_tol = 0.1`` moved the relative radius error by at most 6e-7
 against solving every step to 1e-8, with 3.1 CG iterations a step instead of 10 to 12;
@@ -81,6 +84,7 @@ class PressureSolver:
         self.coupling = get_coupling(coupling)
         self.tol, self.step_tol, self.maxiter = float(tol), float(step_tol), int(maxiter)
         self.grid = None
+        self._reference = None
         self.rebuilds = 0
         self.coarse_every = COARSE_EVERY
 
@@ -97,6 +101,7 @@ class PressureSolver:
         self.rhs = np.zeros(n)
         self._warm = None
         self._since_coarse, self._last_iterations, self._coarse_iterations = 0, 0, 0
+        # self._reference, the last warm start's relative residual, outlives the grid
         self.rebuilds += 1
         self._grid_seconds = time.perf_counter() - start
 
@@ -107,9 +112,12 @@ class PressureSolver:
         arrays = {"warm": self._warm}
         if self._since_coarse:  # else they are the fields of the last solve, the state's
             arrays["coarse_phi"], arrays["coarse_kappa"] = self._coarse_fields
-        return (arrays, {"since_coarse": self._since_coarse,
-                         "last_iterations": self._last_iterations,
-                         "coarse_iterations": self._coarse_iterations})
+        attrs = {"since_coarse": self._since_coarse,
+                 "last_iterations": self._last_iterations,
+                 "coarse_iterations": self._coarse_iterations}
+        if self._reference is not None:
+            attrs["reference"] = self._reference
+        return arrays, attrs
 
     def restore(self, grid, arrays, attrs, phi, kappa):
         """Become the solver that wrote :meth:`resume_data` on ``grid`` after solving
@@ -125,6 +133,7 @@ class PressureSolver:
         self._since_coarse = int(attrs["since_coarse"])
         self._last_iterations = int(attrs["last_iterations"])
         self._coarse_iterations = int(attrs["coarse_iterations"])
+        self._reference = float(attrs["reference"]) if "reference" in attrs else None
 
     @property
     def unmasked(self):
@@ -173,10 +182,21 @@ class PressureSolver:
             u = np.array(u0, dtype=np.float64)
             if u.shape != (n,):
                 raise ValueError(f"warm start of shape {u.shape} on a grid of {n} cells")
-        step_tol = 0.0 if fresh else self.step_tol
-        iterations, residual, initial = self.multigrid.cg(self.rhs, u, self.tol, step_tol,
+        if not fresh:
+            tol, step_tol = self.tol, self.step_tol
+        elif u0 is not None and self._reference is not None:
+            # carried over from the last grid: the residual its solves stopped at.
+            # Measured, CG iterations of a solve after a regrid to tol / to this:
+            # radial-a0.1-b0.1-consistent 18.9 / 5.4 (radius error at t = 0.5 moved by
+            # 1e-8 of the radius), merging 16.8 / 5.1 (area at t = 5 by 9e-8).
+            tol, step_tol = max(self.tol, self.step_tol * self._reference), 0.0
+        else:
+            tol, step_tol = self.tol, 0.0
+        iterations, residual, initial = self.multigrid.cg(self.rhs, u, tol, step_tol,
                                                           self.maxiter)
-        target = max(self.tol, step_tol * initial)
+        target = max(tol, step_tol * initial)
+        if not fresh:
+            self._reference = initial
         if not residual <= target:
             raise SimulationError(
                 f"pressure CG did not reach its relative residual {target:.3g} in "
