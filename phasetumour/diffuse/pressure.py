@@ -78,7 +78,7 @@ class PressureSolver:
         Gives the weight of the curvature in the Robin data.
     """
 
-    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, step_tol=0.1, maxiter=500,
+    def __init__(self, Q, alpha, beta, epsilon, tol=1e-8, step_tol=0.3, maxiter=500,
                  coupling="paper"):
         self.Q, self.alpha, self.beta, self.epsilon = float(Q), float(alpha), float(beta), float(epsilon)
         self.coupling = get_coupling(coupling)

@@ -60,7 +60,7 @@ class PhaseFieldConfig:
     pressure_tol: float
     ac_tol: float
     coupling: str = "consistent"
-    pressure_step_tol: float = 0.1
+    pressure_step_tol: float = 0.3
     dt_tol: float = 0.05
 
 
@@ -83,8 +83,8 @@ FIELDS = {
     "h_coarse": Field(LENGTH),
     "buffer": Field(POSITIVE, lambda pf: 4.0 * pf["h_fine"]),
     "pressure_tol": Field(checked(number, lambda x: 0 < x < 1, "be in (0, 1)"), 1e-8),
-    "pressure_step_tol": Field(checked(number, lambda x: 0 <= x < 1, "be in [0, 1)"), 0.1),
-    "ac_tol": Field(POSITIVE, 1e-9),
+    "pressure_step_tol": Field(checked(number, lambda x: 0 <= x < 1, "be in [0, 1)"), 0.3),
+    "ac_tol": Field(POSITIVE, 1e-6),
     "coupling": Field(one_of(COUPLINGS), "consistent"),
 }
 
