@@ -76,6 +76,26 @@ def test_fine_band_covers_the_interface(levels, grids):
     assert fine_margin(second, levels)[band].min() >= 0.1 - levels.h_fine
 
 
+@pytest.mark.parametrize("reach", [0.02, 0.05, 0.1])
+def test_bounded_fine_margin_is_the_nearest_coarse_centre_by_brute_force(levels, grids,
+                                                                       reach):
+    """Below ``reach`` the bounded margin (measured only a few faces from a coarser
+    leaf) is the unbounded definition: every fine leaf's distance to the nearest centre
+    of a coarser leaf, less that leaf's half-size, found here over all pairs."""
+    grid = grids[1]
+    fine = grid.level == levels.fine
+    centres = np.column_stack(grid.centre)
+    d = np.linalg.norm(centres[fine][:, None, :] - centres[~fine][None, :, :], axis=2)
+    nearest = np.argmin(d, axis=1)
+    expected = d[np.arange(d.shape[0]), nearest] - grid.h[~fine][nearest] / 2
+    margin = fine_margin(grid, levels, reach)
+    assert np.all(margin[~fine] == 0.0)
+    near = expected < reach
+    assert near.any() and not near.all()
+    assert np.array_equal(margin[fine] < reach, near)
+    assert np.allclose(margin[fine][near], expected[near], rtol=0, atol=1e-14)
+
+
 def test_transfer_is_conservative_and_copies_on_refinement(grids):
     first, second = grids
     rng = np.random.default_rng(0)

@@ -21,15 +21,9 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 import numpy as np
 
 from ..core.errors import SimulationError
+from ..grid.neighbours import with_neighbours
 from .couplings import coupling as get_coupling
-from .kernels import allen_cahn_inverse_diagonal, complementarity, dilate, projected_sor_rows
-
-
-def _with_neighbours(stencil, mask):
-    """``mask`` and every cell sharing a face with it."""
-    out = np.empty(mask.size, dtype=np.bool_)
-    dilate(stencil.indptr, stencil.indices, mask, out)
-    return out
+from .kernels import allen_cahn_inverse_diagonal, complementarity, projected_sor_rows
 
 
 def _by_colour(grid, swept):
@@ -152,7 +146,7 @@ class AllenCahn:
         phi = self._guess(grid, phi_old, dt)
         st = grid.stencil
         omega = self.relaxation(grid.h.min(), dt, grid.dim)
-        swept = _with_neighbours(st, (np.abs(phi_old) < 1.0) | (phi != phi_old))
+        swept = with_neighbours(st, (np.abs(phi_old) < 1.0) | (phi != phi_old))
         residual = np.empty(grid.n_cells)
         sweeps = 0
         for _ in range(self.max_rounds):
@@ -170,7 +164,7 @@ class AllenCahn:
                                       f"{largest:.3g} after {sweeps} sweeps")
             outside = (residual >= self.tol) & ~swept
             if outside.any():  # else the swept cells only need more sweeps
-                swept |= _with_neighbours(st, outside)
+                swept |= with_neighbours(st, outside)
         else:
             raise SimulationError(f"projected SOR: complementarity residual {largest:.3g} "
                                   f"after {self.max_rounds} extensions of the swept cells")

@@ -127,19 +127,6 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
 
 
 @jit
-def dilate(indptr, indices, mask, out):
-    """``out``: ``mask`` and every cell sharing a face with it."""
-    for i in range(indptr.size - 1):
-        hit = mask[i]
-        if not hit:
-            for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
-                if mask[unsigned(indices[k])]:
-                    hit = True
-                    break
-        out[i] = hit
-
-
-@jit
 def diffuse_measures(phi, area, epsilon, u):
     r"""One pass of :func:`phasetumour.diffuse.phasefield.measures` and the least pressure in the
     bulk: :math:`\int\zeta(\varphi)`, :math:`\int\delta(\varphi)` and

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .neighbours import with_neighbours
 from .quadtree import cell_size, level_for
 from .tree import from_leaves as _from_leaves
 from .tree import build_tree
@@ -125,27 +126,32 @@ def grid_from_cells(levels, centre, h):
 
 
 def fine_margin(grid, levels, reach=np.inf):
-    """Per leaf, distance from its centre to the nearest coarser-than-fine leaf.
+    """Per leaf, distance from its centre to the nearest coarser-than-fine leaf's centre
+    less that leaf's half-size.
 
     Zero on coarser leaves, infinite when the grid is uniformly fine, and infinite
-    beyond ``reach``: the simulation only asks whether a cell with
-    :math:`|\\varphi| < 1` is closer than a guard distance (and regrids then), and a
-    search bounded by it is several times faster on a large octree.
+    beyond ``reach`` (values between ``reach`` and infinity may be either): the
+    simulation only asks whether a cell with :math:`|\varphi| < 1` is closer than a
+    guard distance, and regrids then. Only the fine leaves a few faces from a coarser
+    one are measured: a leaf with margin :math:`m` is at most :math:`m` from that
+    leaf's region, so at most :math:`\lceil\sqrt d\, m / h\rceil + 1` fine faces away.
+    Measured at 83k cells with the stepper's guard: 31 ms against 74 ms for every fine
+    leaf.
     """
     fine = grid.level == levels.fine
-    margin = np.zeros(grid.n_cells)
-    if (~fine).sum() == 0:
-        margin[:] = np.inf
+    margin = np.full(grid.n_cells, np.inf)
+    if fine.all():
         return margin
+    margin[~fine] = 0.0
+    measured = fine
+    if np.isfinite(reach):
+        hops = int(np.ceil(np.sqrt(grid.dim) * reach / levels.h_fine)) + 1
+        measured = fine & with_neighbours(grid.stencil, ~fine, hops)
     coarse_h = grid.h[~fine]
     tree = cKDTree(np.column_stack([c[~fine] for c in grid.centre]))
-    dist, idx = tree.query(np.column_stack([c[fine] for c in grid.centre]),
+    dist, idx = tree.query(np.column_stack([c[measured] for c in grid.centre]),
                            distance_upper_bound=reach + coarse_h.max() / 2)
     found = idx < coarse_h.size
-    margin[np.flatnonzero(fine)[~found]] = np.inf
-    margin[np.flatnonzero(fine)[found]] = dist[found] - coarse_h[idx[found]] / 2
-    return margin
-    tree = cKDTree(np.column_stack([c[~fine] for c in grid.centre]))
-    dist, idx = tree.query(np.column_stack([c[fine] for c in grid.centre]))
-    margin[fine] = dist - grid.h[~fine][idx] / 2
+    cells = np.flatnonzero(measured)
+    margin[cells[found]] = dist[found] - coarse_h[idx[found]] / 2
     return margin
