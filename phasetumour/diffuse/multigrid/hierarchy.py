@@ -143,22 +143,24 @@ def _coarsen(level, position, max_coarse):
     n = level.size
     if n <= max_coarse or level.max() == 0:
         return None
+    # The cells are in Morton order, so the 2^d cells of a complete family are one run
+    # of equal parent keys; a family with a deeper cell is broken by it and runs short.
     parent = _pack(level - 1, tuple(p >> 1 for p in position))
-    _, family, members = np.unique(parent, return_inverse=True, return_counts=True)
-    merge = (members[family] == 1 << len(position)) & (level > 0)
+    start = np.flatnonzero(np.concatenate(([True], parent[1:] != parent[:-1])))
+    length = np.diff(np.append(start, n))
+    family = np.repeat(length, length)
+    merge = (family == 1 << len(position)) & (level > 0)
     if not merge.any():
         return None
+    # a new aggregate starts at every cell but the later members of a merged family;
+    # numbered by their first cell, the coarse level is in Morton order too
+    first = np.ones(n, dtype=bool)
+    first[1:] = ~(merge[1:] & (parent[1:] == parent[:-1]))
+    aggregate = np.cumsum(first) - 1
+    order = np.flatnonzero(first)
     key_level = np.where(merge, level - 1, level)
-    key_position = tuple(np.where(merge, p >> 1, p) for p in position)
-    keys = _pack(key_level, key_position)
-    # Siblings are contiguous in Morton order; numbering the aggregates by their first
-    # cell keeps the coarse levels in Morton order too.
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    rank = np.empty(first.size, dtype=np.int64)
-    rank[np.argsort(first, kind="stable")] = np.arange(first.size)
-    aggregate = rank[inverse]
-    order = np.sort(first)
-    return aggregate, key_level[order], tuple(p[order] for p in key_position)
+    return aggregate, key_level[order], tuple(np.where(merge, p >> 1, p)[order]
+                                              for p in position)
 
 
 def _renumbered(pattern, perm):
