@@ -5,7 +5,8 @@ import pytest
 
 from phasetumour.diffuse.allen_cahn import AllenCahn
 from phasetumour.diffuse.couplings import COUPLINGS
-from phasetumour.diffuse.operators import allen_cahn_residual, pressure_system, projected_jacobi
+from phasetumour.diffuse.operators import (allen_cahn_residual, curvature_extension,
+                                           pressure_system, projected_jacobi)
 from phasetumour.diffuse.phasefield import delta, initial_phi
 from phasetumour.diffuse.pressure import PressureSolver
 from phasetumour.grid.refinement import Levels, grid_for_shape
@@ -91,3 +92,21 @@ def test_diffuse_measures_match_the_reference(setting):
     assert perimeter == pytest.approx(ref_perimeter, rel=1e-13)
     assert u_min == kappa[phi >= 1.0].min()
     assert np.isnan(diffuse_measures(np.full(3, -1.0), np.ones(3), EPS, np.zeros(3))[2])
+
+
+@pytest.mark.parametrize("coupling", ["paper", "consistent"])
+def test_curvature_extension_matches_reference(setting, coupling):
+    """The stepper's extension (the step's own forcing, one compiled pass) against the
+    numpy expression, and against a solver that has to recompute the forcing."""
+    grid, phi, kappa = setting
+    u = 2.0 * np.sin(3 * grid.x) - 1.0
+    solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=5e-3, coupling=coupling)
+    new = solver.step(grid, phi, u)
+    got = solver.curvature(new, phi, u, kappa)
+    forcing = COUPLINGS[coupling].forcing(u, phi, 0.5)
+    expected = curvature_extension(new, phi, forcing, kappa, EPS, 5e-3, 0.5)
+    band = np.abs(new) < 1
+    assert band.any() and not band.all()
+    assert np.array_equal(got, expected)
+    assert np.array_equal(AllenCahn(EPS, b=0.5, alpha=0.5, dt=5e-3, coupling=coupling)
+                          .curvature(new, phi, u, kappa), expected)

@@ -23,7 +23,8 @@ import numpy as np
 from ..core.errors import SimulationError
 from ..grid.neighbours import with_neighbours
 from .couplings import coupling as get_coupling
-from .kernels import allen_cahn_inverse_diagonal, complementarity, projected_sor_rows
+from .kernels import (allen_cahn_inverse_diagonal, complementarity, curvature_extension,
+                      projected_sor_rows)
 
 
 def _by_colour(grid, swept):
@@ -81,6 +82,7 @@ class AllenCahn:
         self.last_sweeps, self.last_residual = 0, 0.0
         self.max_rounds = 50
         self._previous = None
+        self._forcing = None  # (phi_old, u, forcing) of the last step
         self._diagonal_of, self._diagonal_dt = None, None
 
     def relaxation(self, h, dt=None, dim=2):
@@ -138,8 +140,10 @@ class AllenCahn:
         dt = self.dt if dt is None else float(dt)
         if dt != self.dt:
             check_time_step(dt, self.epsilon, self.b)
+        given = phi_old
         phi_old = np.ascontiguousarray(phi_old, dtype=np.float64)
         forcing = self.forcing(u, phi_old)
+        self._forcing = (given, u, forcing)
         source = grid.area * (self.epsilon / dt * phi_old + forcing)
         inverse = self._inverse_diagonal(grid, dt)
         diffusion = self.b * self.epsilon
@@ -218,11 +222,13 @@ class AllenCahn:
         with :math:`f` the forcing of the step, so that :math:`b\tilde\kappa` is exactly
         the step's :math:`b(\varepsilon\Delta_h\varphi + \varphi/\varepsilon)`.
         """
-        band = np.abs(phi) < 1.0
-        out = kappa.copy()
         dt = self.dt if dt is None else dt
-        out[band] = (self.epsilon / dt * (phi[band] - phi_old[band])
-                     - self.forcing(u[band], phi_old[band])) / self.b
+        # the step's forcing when it is this step's (the stepper's case)
+        step = self._forcing
+        forcing = step[2] if step is not None and step[0] is phi_old and step[1] is u \
+            else self.forcing(u, phi_old)
+        out = np.empty(phi.size)
+        curvature_extension(phi, phi_old, forcing, kappa, self.epsilon / dt, self.b, out)
         return out
 
     def initial_curvature(self, kappa, phi):

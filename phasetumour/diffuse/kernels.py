@@ -127,6 +127,18 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
 
 
 @jit
+def curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
+    """``out``: :math:`(\mathrm{rate}(\varphi - \varphi^n) - f)/b` where
+    :math:`|\varphi| < 1`, ``kappa`` elsewhere (reference:
+    :func:`phasetumour.diffuse.operators.curvature_extension`)."""
+    for i in range(phi.size):
+        if abs(phi[i]) < 1.0:
+            out[i] = (rate * (phi[i] - phi_old[i]) - forcing[i]) / b
+        else:
+            out[i] = kappa[i]
+
+
+@jit
 def diffuse_measures(phi, area, epsilon, u):
     r"""One pass of :func:`phasetumour.diffuse.phasefield.measures` and the least pressure in the
     bulk: :math:`\int\zeta(\varphi)`, :math:`\int\delta(\varphi)` and

@@ -68,3 +68,12 @@ def projected_jacobi(grid, phi_old, forcing, epsilon, b, dt, tol=1e-12, maxiter=
             return new
         phi = new
     raise RuntimeError("projected Jacobi did not converge")
+
+
+def curvature_extension(phi, phi_old, forcing, kappa, epsilon, dt, b):
+    r""":math:`\tilde\kappa^{n+1} = (\frac{\varepsilon}{\Delta t}(\varphi^{n+1} -
+    \varphi^n) - f)/b` on the band :math:`|\varphi^{n+1}| < 1`, ``kappa`` elsewhere."""
+    band = np.abs(phi) < 1.0
+    out = kappa.copy()
+    out[band] = (epsilon / dt * (phi[band] - phi_old[band]) - forcing[band]) / b
+    return out
