@@ -25,7 +25,15 @@ side). Only the very first solve, from zero, goes to ``tol``.
 Measured on three radial scenarios to t = 0.5 (radial-a1-b0.1, its consistent twin and
 radial-a1-g0.1): ``step_tol = 0.1`` moved the relative radius error by at most 6e-7
 against solving every step to 1e-8, with 3.1 CG iterations a step instead of 10 to 12;
-0.3 moved it by 4e-6 with 2.1 iterations.
+0.3 (the default) moved it by 4e-6 with 2.1 iterations. On radial-a0.1-b0.1-consistent
+(epsilon = 0.01) to t = 0.1 the radius error is -5.5498e-4 solved to 1e-8 every step,
+-5.5497e-4 with 0.1 and -5.5477e-4 with 0.3 (2.67 iterations a step).
+
+The rule watches the residual, which is mostly the high-frequency change the step made
+next to the band; a smoother cycle meets it sooner while the smooth error, the one the
+velocity feels, is left. Two Gauss-Seidel sweeps on the finest level instead of one met
+0.3 in 1.78 iterations instead of 2.67, and moved that radius error to -6.17e-4, 11 %
+of it; so the cycle keeps one sweep (docs/design.md §9).
 """
 
 import time
