@@ -21,6 +21,7 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 import numpy as np
 
 from ..core.errors import SimulationError
+from ..grid.colouring import in_order
 from ..grid.neighbours import with_neighbours
 from .couplings import coupling as get_coupling
 from .kernels import (allen_cahn_inverse_diagonal, complementarity, curvature_extension,
@@ -31,8 +32,7 @@ def _by_colour(grid, swept):
     """The cells of the mask ``swept`` colour by colour (:mod:`phasetumour.grid.colouring`):
     red-black on the uniform band, so consecutive updates never depend on each other.
     Measured on the merging settings: 12 sweeps a step against 21 in Morton order."""
-    order = grid.by_colour
-    return order[swept[order]]
+    return in_order(grid.by_colour, swept)
 
 
 class TimeStepError(ValueError):

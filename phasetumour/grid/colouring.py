@@ -42,3 +42,21 @@ def sweep_order(colour):
     key = rank[colour]
     order = np.argsort(key, kind="stable").astype(np.int64)
     return order, int(colour.size - counts.max())
+
+
+@jit
+def in_order(order, mask):
+    """The cells of ``mask`` in the order ``order`` (``order[mask[order]]`` in one
+    compiled pass and a fill)."""
+    count = 0
+    for r in range(order.size):
+        if mask[order[r]]:
+            count += 1
+    out = np.empty(count, dtype=np.int64)
+    count = 0
+    for r in range(order.size):
+        c = order[r]
+        if mask[c]:
+            out[count] = c
+            count += 1
+    return out

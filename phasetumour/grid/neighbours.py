@@ -7,15 +7,15 @@ from ..core.jit import jit, unsigned
 
 @jit
 def dilate(indptr, indices, mask, out):
-    """``out``: ``mask`` and every cell sharing a face with it."""
+    """``out``: ``mask`` and every cell sharing a face with it. The stencil is
+    symmetric, so each masked cell marks its neighbours: the rows of the unmasked cells,
+    most of a grid, are never read."""
     for i in range(indptr.size - 1):
-        hit = mask[i]
-        if not hit:
+        out[i] = mask[i]
+    for i in range(indptr.size - 1):
+        if mask[i]:
             for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
-                if mask[unsigned(indices[k])]:
-                    hit = True
-                    break
-        out[i] = hit
+                out[unsigned(indices[k])] = True
 
 
 def with_neighbours(stencil, mask, layers=1):
