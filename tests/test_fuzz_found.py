@@ -77,6 +77,10 @@ def test_override_that_is_not_utf8(tmp_path, capsys):
     ("initial.center=[1e308, 0.0]", "initial.center[0]: must be in [-1e100, 1e100]"),
     ("phase_field.epsilon=1e200", "phase_field.epsilon: must be in [1e-100, 1e100]"),
     ("initial.radius=0.01", "initial.radius: 0.01 is below one fine cell"),
+    # the pressure solve's norms overflowed: "pressure CG did not reach ... (residual nan)"
+    ("model.Q=1e200", "model.Q: must be in [1e-100, 1e100]"),
+    ("model.alpha=1e-300", "model.alpha: must be in [1e-100, 1e100]"),
+    ("model.beta=1e300", "model.beta: must be in [0, 1e100]"),
 ])
 def test_values_that_a_run_could_not_take(override, expected):
     assert refused(RADIAL, override).startswith(expected)
@@ -254,12 +258,14 @@ def test_parametric_front_too_fast_for_its_step(tmp_path, capsys):
     assert main(["show", str(tmp_path / "perturbed-ellipse-a0.1-g0.1.h5")]) == 0
 
 
-def test_bulk_solve_that_fails_before_the_run(tmp_path, capsys):
+def test_bulk_solve_that_fails_before_the_run(tmp_path, capsys, monkeypatch):
     # the cut-cell CG's RuntimeError at t = 0 was a traceback (the phase field's is a
-    # SimulationError, a refused scenario)
-    err = refused_by_cli(capsys, "run", PERTURBED, "--out", tmp_path,
-                         "--set", "model.Q=1.7976931348623157e308",
-                         *COARSE_PARAMETRIC)
+    # SimulationError, a refused scenario). Found with Q = 1.8e308, which the loader now
+    # refuses itself, so the CG is made to fail here.
+    from parametric.multigrid import BoxMultigrid
+    monkeypatch.setattr(BoxMultigrid, "cg", lambda self, rhs, u, rtol, maxiter: (maxiter,
+                                                                               np.nan))
+    err = refused_by_cli(capsys, "run", PERTURBED, "--out", tmp_path, *COARSE_PARAMETRIC)
     assert "bulk CG did not reach" in err and str(PERTURBED) in err
     assert not tmp_path.joinpath("perturbed-ellipse-a0.1-g0.1.h5").exists()
 

@@ -99,6 +99,10 @@ POSITIVE_INT = checked(integer, lambda n: n > 0, "be a positive integer")
 # (semi_axes = [1e308, 1] overflowed, [5e-301, 1e-300] divided by zero).
 LENGTH = checked(POSITIVE, lambda x: 1e-100 <= x <= 1e100, "be in [1e-100, 1e100]")
 COORDINATE = checked(number, lambda x: abs(x) <= 1e100, "be in [-1e100, 1e100]")
+# The model's parameters likewise: Q = 1e200 squared the right-hand side's norm past the
+# float range and the pressure solve failed with a NaN residual, naming no key.
+PARAMETER = checked(POSITIVE, lambda x: 1e-100 <= x <= 1e100, "be in [1e-100, 1e100]")
+COEFFICIENT = checked(NONNEGATIVE, lambda x: x <= 1e100, "be in [0, 1e100]")
 POINT = array_of(COORDINATE, COORDINATE, what="[x, y] of two numbers")
 SEMI_AXES = array_of(LENGTH, LENGTH, what="[a, b] of two positive numbers")
 POINT_3D = array_of(COORDINATE, COORDINATE, COORDINATE, what="[x, y, z] of three numbers")

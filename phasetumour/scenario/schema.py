@@ -7,9 +7,9 @@ import operator
 from typing import Any, Callable, NamedTuple
 
 from .convert import (
-    COORDINATE, LENGTH, NAME_RE, NONNEGATIVE, POINT, POINT_3D, POSITIVE, POSITIVE_INT,
-    SEMI_AXES, SEMI_AXES_3D, SINGLE_LINE, Converter, array_of, checked, integer,
-    list_of, one_of, scenario_error, string,
+    COEFFICIENT, COORDINATE, LENGTH, NAME_RE, NONNEGATIVE, PARAMETER, POINT, POINT_3D,
+    POSITIVE, POSITIVE_INT, SEMI_AXES, SEMI_AXES_3D, SINGLE_LINE, Converter, array_of,
+    checked, integer, list_of, one_of, scenario_error, string,
 )
 
 REQUIRED = object()
@@ -179,10 +179,10 @@ def _initial_fields(raw: dict) -> dict:
 
 _TABLES: dict[str, dict | Callable[[dict], dict]] = {
     "model": {
-        "Q": Field(POSITIVE),
-        "alpha": Field(POSITIVE),
-        "beta": Field(NONNEGATIVE),
-        "gamma": Field(NONNEGATIVE, 0.0),
+        "Q": Field(PARAMETER),
+        "alpha": Field(PARAMETER),
+        "beta": Field(COEFFICIENT),
+        "gamma": Field(COEFFICIENT, 0.0),
     },
     "initial": _initial_fields,
     "output": {
