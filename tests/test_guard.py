@@ -142,3 +142,18 @@ def test_a_bulk_cg_that_does_not_converge_stops_a_parametric_run(tmp_path, capsy
 
     monkeypatch.setattr(parametric_simulation.bulk, "solve", solve)
     _stopped(tmp_path, capsys, "parametric", "bulk CG did not reach")
+
+
+def test_finite_values_that_overflow_the_check_sum_pass_silently():
+    """The guard's one summing pass overflows on large finite fields: no warning, and
+    the count, not the sum, decides."""
+    import warnings
+
+    from phasetumour.core.errors import SimulationError
+    from phasetumour.core.guard import require_finite
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        require_finite(phi=np.full(4, 1e308))
+        with pytest.raises(SimulationError, match="phi is not finite: 1 NaN and 0 Inf"):
+            require_finite(phi=np.array([1e308, 1e308, np.nan]))

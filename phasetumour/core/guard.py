@@ -17,8 +17,11 @@ def require_finite(**fields):
     for name, values in fields.items():
         a = np.asarray(values)
         # one summing pass over the common, finite case; a NaN or Inf makes the sum
-        # non-finite (finite values only overflow it beyond 1e308, then the count decides)
-        if np.isfinite(np.add.reduce(a, axis=None)):
+        # non-finite (finite values only overflow it beyond 1e308, then the count
+        # decides, so that overflow is no news to print)
+        with np.errstate(over="ignore", invalid="ignore"):
+            total = np.add.reduce(a, axis=None)
+        if np.isfinite(total):
             continue
         nan, inf = int(np.isnan(a).sum()), int(np.isinf(a).sum())
         if nan or inf:
