@@ -33,7 +33,7 @@ The rule watches the residual, which is mostly the high-frequency change the ste
 next to the band; a smoother cycle meets it sooner while the smooth error, the one the
 velocity feels, is left. Two Gauss-Seidel sweeps on the finest level instead of one met
 0.3 in 1.78 iterations instead of 2.67, and moved that radius error to -6.17e-4, 11 %
-of it; so the cycle keeps one sweep (docs/design.md §9).
+of it; so the cycle keeps one sweep (docs/design.md §9.2).
 """
 
 import time
