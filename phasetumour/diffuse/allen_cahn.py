@@ -35,6 +35,14 @@ def _by_colour(grid, swept):
     return in_order(grid.by_colour, swept)
 
 
+#: The sweeps stop once the largest change of one is below this many ``tol``; then the
+#: complementarity residual, checked in every cell, decides. Measured over 40 steps
+#: (sweeps a step, the residual at the check over tol): at 1, merging 7.8 and 0.10,
+#: radial-a0.1-b0.1-consistent 17.9 and 0.28; at 2, 7.2 and 0.25, 16.6 and 0.57, one
+#: check a step; at 3 the epsilon = 0.01 case needed a second check in a quarter of them.
+SWEEP_STOP = 2.0
+
+
 class TimeStepError(ValueError):
     """The time step breaks the monotonicity bound of the Allen-Cahn problem."""
 
@@ -156,7 +164,8 @@ class AllenCahn:
         for _ in range(self.max_rounds):
             rows = _by_colour(grid, swept)
             done, change = projected_sor_rows(st.indptr, st.indices, st.weight, source,
-                                              inverse, diffusion, omega, self.tol,
+                                              inverse, diffusion, omega,
+                                              SWEEP_STOP * self.tol,
                                               self.maxiter - sweeps, rows, phi)
             sweeps += done
             largest = complementarity(st.indptr, st.indices, st.weight, source, inverse,
