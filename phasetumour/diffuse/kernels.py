@@ -128,7 +128,7 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
 
 @jit
 def curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
-    """``out``: :math:`(\mathrm{rate}(\varphi - \varphi^n) - f)/b` where
+    r"""``out``: :math:`(\mathrm{rate}(\varphi - \varphi^n) - f)/b` where
     :math:`|\varphi| < 1`, ``kappa`` elsewhere (reference:
     :func:`phasetumour.diffuse.operators.curvature_extension`)."""
     for i in range(phi.size):

@@ -126,7 +126,7 @@ def grid_from_cells(levels, centre, h):
 
 
 def fine_margin(grid, levels, reach=np.inf):
-    """Per leaf, distance from its centre to the nearest coarser-than-fine leaf's centre
+    r"""Per leaf, distance from its centre to the nearest coarser-than-fine leaf's centre
     less that leaf's half-size.
 
     Zero on coarser leaves, infinite when the grid is uniformly fine, and infinite
