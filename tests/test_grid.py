@@ -163,3 +163,20 @@ def test_greedy_colouring_separates_face_neighbours():
 def test_greedy_colouring_of_a_uniform_grid_is_the_checkerboard():
     grid = uniform_grid(1.0, 4)
     assert np.array_equal(grid.colour, (grid.i + grid.j) % 2)
+
+
+def test_colour_orders_are_the_stable_sorts_of_the_int64_keys(grids):
+    # the uint8 radix sort must give the order of the int64 merge sort, to the index
+    from phasetumour.grid.colouring import small_keys, sweep_order
+
+    for grid in grids:
+        assert np.array_equal(grid.by_colour, np.argsort(grid.colour, kind="stable"))
+        order, _ = sweep_order(grid.colour)
+        counts = np.bincount(grid.colour)
+        rank = np.empty(counts.size, dtype=np.int64)
+        rank[np.argsort(counts, kind="stable")] = np.arange(counts.size)
+        assert np.array_equal(order, np.argsort(rank[grid.colour], kind="stable"))
+    wide = np.random.default_rng(1).integers(0, 300, 1000)
+    assert small_keys(wide) is wide  # past 255 the keys stay as they are
+    assert np.array_equal(np.argsort(small_keys(wide % 7), kind="stable"),
+                          np.argsort(wide % 7, kind="stable"))

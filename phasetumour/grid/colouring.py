@@ -40,5 +40,14 @@ def sweep_order(colour):
     rank = np.empty(counts.size, dtype=np.int64)
     rank[np.argsort(counts, kind="stable")] = np.arange(counts.size)
     key = rank[colour]
-    order = np.argsort(key, kind="stable").astype(np.int64)
+    order = np.argsort(small_keys(key), kind="stable").astype(np.int64)
     return order, int(colour.size - counts.max())
+
+
+def small_keys(key):
+    """``key`` (non-negative integers) as uint8 when they fit: numpy sorts 8-bit keys
+    stably by radix, in the same order as the int64 merge sort (measured at 84k cells:
+    0.3 ms against 1.7-2.0 ms for by_colour). A greedy colouring of a 2:1 tree has a few colours."""
+    if key.size and key.max() < 256:
+        return key.astype(np.uint8)
+    return key

@@ -16,7 +16,7 @@ from itertools import product
 
 import numpy as np
 
-from .colouring import greedy_colours
+from .colouring import greedy_colours, small_keys
 from .faces import Faces, Stencil, build_faces, build_stencil
 from .morton import morton_key, sorted_union, sorted_unique
 
@@ -132,7 +132,7 @@ class Tree:
     @cached_property
     def by_colour(self):
         """The cells colour by colour (colour 0 first), each colour in Morton order."""
-        order = np.argsort(self.colour, kind="stable")
+        order = np.argsort(small_keys(self.colour), kind="stable")
         order.flags.writeable = False  # shared by every caller on this grid
         return order
 
