@@ -21,6 +21,49 @@ def _spread_bits(v, dim):
     return v
 
 
+def _compact_bits(v, dim):
+    """The inverse of :func:`_spread_bits`: every ``dim``-th bit of ``v`` from the lowest."""
+    _, steps, low = _SPREAD[dim]
+    masks = [mask for _, mask in steps]
+    v = np.asarray(v, dtype=np.uint64) & np.uint64(masks[-1])
+    for (shift, _), mask in zip(reversed(steps), list(reversed(masks))[1:] + [low]):
+        v = (v | (v >> np.uint64(shift))) & np.uint64(mask)
+    return v
+
+
+def morton_position(keys, dim):
+    """Integer position ``(i, j)`` or ``(i, j, k)`` of Z-order keys (:func:`morton_key`
+    inverted)."""
+    keys = np.asarray(keys, dtype=np.int64).view(np.uint64)
+    return tuple(_compact_bits(keys >> np.uint64(axis), dim).astype(np.int64)
+                 for axis in range(dim))
+
+
+def morton_children(keys, dim):
+    """Z-order keys of the 2^d children of every node ``keys``: a node's key followed by
+    ``d`` bits of its child's offsets. Sorted keys give sorted children, with no sort."""
+    offsets = np.arange(1 << dim, dtype=np.int64)
+    return ((np.asarray(keys, dtype=np.int64) << dim)[:, None] | offsets).ravel()
+
+
+def morton_step(keys, level, dim, axis, sign):
+    """Keys of the nodes of ``level`` one step along ``axis`` (``sign`` +1 or -1) from
+    ``keys``, and the mask of those inside the box.
+
+    The step is done on the axis's bits in place: setting the other axes' bits makes a
+    carry (or borrow) run through them, as in an add on the axis's own bits.
+    """
+    mask = sum(1 << (dim * t + axis) for t in range(level))
+    own = keys & mask
+    if sign == 1:
+        inside = own != mask
+        moved = ((own | ~mask) + 1) & mask
+    else:
+        inside = own != 0
+        moved = (own - 1) & mask
+    return moved | (keys & ~mask), inside
+
+
 def morton_key(*position):
     """Z-order key of integer cell indices ``(i, j)`` or ``(i, j, k)`` (``i`` along x in
     the lowest bit)."""

@@ -2,9 +2,9 @@ r"""A 2:1-balanced tree of squares (``dim = 2``, a quadtree) or cubes (``dim = 3
 octree) on :math:`D = [-\mathrm{box}, \mathrm{box}]^d`.
 
 Cells of level :math:`\ell` have size :math:`h_\ell = 2\,\mathrm{box}/2^\ell`. The tree is
-held as one sorted array of node keys per level, the row-major index of the node's
-integer position (``key = i * 2**level + j`` in 2D, ``(i * 2**level + j) * 2**level + k``
-in 3D); leaves are nodes without children. Everything the kernels need is flattened into
+held as one sorted array of node keys per level, the Z-order key of the node's integer
+position on its level's lattice (:func:`~phasetumour.grid.morton.morton_key`; a child's
+key is its parent's followed by ``d`` offset bits); leaves are nodes without children. Everything the kernels need is flattened into
 Morton-ordered leaf arrays and a face list (:mod:`phasetumour.grid.faces`), so no Python
 object ever reaches numba and no array is as large as the finest lattice. One code serves
 both dimensions: positions and centres are tuples of ``dim`` arrays.
@@ -12,13 +12,13 @@ both dimensions: positions and centres are tuples of ``dim`` arrays.
 
 from dataclasses import dataclass
 from functools import cached_property
-from itertools import product
 
 import numpy as np
 
 from .colouring import greedy_colours, small_keys
 from .faces import Faces, Stencil, build_faces, build_stencil
-from .morton import morton_key, sorted_union, sorted_unique
+from .morton import (_distinct, morton_children, morton_key, morton_position, morton_step,
+                     sorted_union, sorted_unique)
 
 #: Finest level a tree may have: Morton keys of 3 x 15 bits fit in an int64.
 MAX_LEVEL = 15
@@ -137,51 +137,14 @@ class Tree:
         return order
 
 
-def _decode(keys, level, dim):
-    """Integer positions of the nodes ``keys`` of ``level`` (row-major, last axis fastest)."""
-    n = 1 << level
-    position = []
-    for _ in range(dim):
-        position.append(keys % n)
-        keys = keys // n
-    return tuple(reversed(position))
-
-
-def _encode(position, level):
-    n = 1 << level
-    key = np.zeros(np.shape(position[0]), dtype=np.int64)
-    for p in position:
-        key = key * n + p
-    return key
-
-
-def _families(position, level):
-    """Keys of the 2^d siblings of every node at ``position`` of ``level``, unique and
-    sorted."""
-    dim = len(position)
-    if level == 0:
-        return np.zeros(min(np.size(position[0]), 1), dtype=np.int64)
-    # the distinct parents first: a 2^d-th of the keys to make unique
-    parents = sorted_unique(_encode(tuple(p >> 1 for p in position), level - 1))
-    first = tuple(2 * p for p in _decode(parents, level - 1, dim))
-    keys = np.concatenate([_encode(tuple(f + o for f, o in zip(first, offset)), level)
-                           for offset in product((0, 1), repeat=dim)])
-    # 2^d sorted runs (one per offset: row-major keys keep the parents' order), which
-    # a stable sort merges (timsort finds the runs)
-    return np.sort(keys, kind="stable")
-
-
-def _children(keys, level, dim):
-    return _families(tuple(2 * p for p in _decode(keys, level, dim)), level + 1)
-
-
 def _refine(base_level, max_level, rules, dim):
-    """Top-down refinement. ``rules(position, level) -> bool`` says which nodes to split."""
-    nodes = {base_level: np.arange((1 << base_level) ** dim, dtype=np.int64)}
+    """Top-down refinement. ``rules(position, level) -> bool`` says which nodes to split;
+    it sees the nodes of a level in Z-order, each decided on its own."""
+    nodes = {base_level: np.arange(1 << (dim * base_level), dtype=np.int64)}
     current = nodes[base_level]
     for level in range(base_level, max_level):
-        split = rules(_decode(current, level, dim), level)
-        current = _children(current[split], level, dim) if split.any() else current[:0]
+        split = rules(morton_position(current, dim), level)
+        current = morton_children(current[split], dim)
         nodes[level + 1] = current
         if current.size == 0:
             for deeper in range(level + 2, max_level + 1):
@@ -194,37 +157,39 @@ def _balance(nodes, base_level, max_level, dim):
     """Add nodes until leaves sharing a face differ by at most one level.
 
     If a node exists at level l, the face neighbours of its parent must exist at
-    level l-1; sweeping from the finest level down enforces this everywhere.
+    level l-1 (with their siblings); sweeping from the finest level down enforces this
+    everywhere. The base level holds every node already.
     """
-    for level in range(max_level, base_level, -1):
+    for level in range(max_level, base_level + 1, -1):
         if nodes[level].size == 0:
             continue
-        parent = tuple(p // 2 for p in _decode(nodes[level], level, dim))
-        n = 1 << (level - 1)
-        # the parent itself and its 2 d face neighbours
-        shifted = [parent] + [tuple(p + s * (a == axis) for a, p in enumerate(parent))
-                              for axis in range(dim) for s in (1, -1)]
-        cells = tuple(np.concatenate([c[a] for c in shifted]) for a in range(dim))
-        inside = np.ones(cells[0].size, dtype=bool)
-        for c in cells:
-            inside &= (c >= 0) & (c < n)
-        required = _families(tuple(c[inside] for c in cells), level - 1)
+        parent = _distinct(nodes[level] >> dim)  # sorted, as the nodes are
+        cells = [parent]
+        for axis in range(dim):
+            for sign in (1, -1):
+                moved, inside = morton_step(parent, level - 1, dim, axis, sign)
+                cells.append(moved[inside])
+        # their families: the children of their parents, sorted as these are
+        required = morton_children(sorted_unique(np.concatenate(cells) >> dim), dim)
         nodes[level - 1] = sorted_union(nodes[level - 1], required)
     return nodes
 
 
 def _leaves(nodes, base_level, max_level, dim):
+    """Level and finest-level Z-order key of every leaf, sorted by key."""
     levels, keys = [], []
     for level in range(base_level, max_level + 1):
         k = nodes[level]
         if level < max_level and nodes[level + 1].size:
-            first_child = _encode(tuple(2 * p for p in _decode(k, level, dim)), level + 1)
-            pos = np.searchsorted(nodes[level + 1], first_child)
-            pos = np.minimum(pos, nodes[level + 1].size - 1)
-            k = k[nodes[level + 1][pos] != first_child]
-        keys.append(k)
+            # every node of the next level has its parent here
+            leaf = np.ones(k.size, dtype=bool)
+            leaf[np.searchsorted(k, _distinct(nodes[level + 1] >> dim))] = False
+            k = k[leaf]
+        keys.append(k << (dim * (max_level - level)))
         levels.append(np.full(k.size, level, dtype=np.int64))
-    return np.concatenate(levels), np.concatenate(keys)
+    morton = np.concatenate(keys)
+    order = np.argsort(morton, kind="stable")
+    return np.concatenate(levels)[order], morton[order]
 
 
 def build_tree(box, base_level, max_level, rules, dim=2):
@@ -257,9 +222,13 @@ def build_tree(box, base_level, max_level, rules, dim=2):
         centre = tuple(-box + (p + 0.5) * h for p in position)
         return np.asarray(rules(centre, h, level), bool)
 
+    # Nodes are held by Z-order key: a node's children follow from its key with no
+    # sort, and the leaves come out in the Morton order of the tree.
     nodes = _balance(_refine(base_level, max_level, split, dim), base_level, max_level, dim)
-    level, keys = _leaves(nodes, base_level, max_level, dim)
-    return from_leaves(box, max_level, level, _decode(keys, level, dim))
+    level, morton = _leaves(nodes, base_level, max_level, dim)
+    shift = max_level - level
+    position = tuple(p >> shift for p in morton_position(morton, dim))
+    return _assemble(box, max_level, level, position, morton)
 
 
 def from_leaves(box, max_level, level, position):
@@ -272,8 +241,13 @@ def from_leaves(box, max_level, level, position):
     shift = max_level - level
     morton = morton_key(*(p << shift for p in position))
     order = np.argsort(morton, kind="stable")
-    level, morton = level[order], morton[order]
-    position = tuple(p[order] for p in position)
+    return _assemble(box, max_level, level[order], tuple(p[order] for p in position),
+                     morton[order])
+
+
+def _assemble(box, max_level, level, position, morton):
+    """The tree of the leaves ``level`` at ``position``, sorted by their Z-order keys
+    ``morton``."""
     h = 2.0 * box / np.left_shift(1, level)
     centre = tuple(-box + (p + 0.5) * h for p in position)
     faces = build_faces(level, position, morton, box, max_level)
