@@ -36,10 +36,10 @@ cell is active when one of its children is.
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 from ...core.jit import jit, unsigned
 from ...grid.colouring import greedy_colours, sweep_order
+from .patterns import coarse_pattern, renumbered
 
 
 @jit
@@ -163,22 +163,6 @@ def _coarsen(level, position, max_coarse):
                                               for p in position)
 
 
-def _renumbered(pattern, perm):
-    """The CSR pattern with cell ``r`` the old cell ``perm[r]``, columns sorted: its
-    ``indptr``, ``indices``, the old stored entry of every new one, and the new number
-    of every old cell."""
-    n = pattern.shape[0]
-    new = np.empty(n, dtype=np.int64)
-    new[perm] = np.arange(n)
-    # the entries carry their old positions through scipy's permutation (exact in floats)
-    numbered = sp.csr_matrix((np.arange(pattern.nnz, dtype=np.float64), pattern.indices,
-                              pattern.indptr), shape=pattern.shape)
-    permuted = numbered[perm][:, perm].tocsr()
-    permuted.sort_indices()
-    return (permuted.indptr.astype(np.int64), permuted.indices.astype(np.int64),
-            permuted.data.astype(np.int64), new)
-
-
 def build_hierarchy(grid, max_coarse=64):
     """The :class:`TreeHierarchy` of a :class:`~phasetumour.grid.Quadtree`.
 
@@ -190,10 +174,12 @@ def build_hierarchy(grid, max_coarse=64):
     """
     st = grid.stencil
     n = grid.n_cells
-    pattern = sp.csr_matrix((np.ones(st.indices.size), st.indices, st.indptr), shape=(n, n))
+    # every level's pattern in its Morton numbering (ip, ix) and renumbered colour by
+    # colour (indptr, cols)
+    ip, ix = st.indptr, st.indices
     level, position = grid.level, grid.position
     perm, last = sweep_order(grid.colour)
-    indptr, cols, entry_permutation, _ = _renumbered(pattern, perm)
+    indptr, cols, entry_permutation, _ = renumbered(ip, ix, perm)
     permutation = perm
     sizes, indptrs, indices, aggregates, maps, lasts = [n], [indptr], [cols], [], [], [last]
     while True:
@@ -202,14 +188,10 @@ def build_hierarchy(grid, max_coarse=64):
             break
         aggregate, level, position = coarse
         nc = level.size
-        P = sp.csr_matrix((np.ones(aggregate.size), (np.arange(aggregate.size), aggregate)),
-                          shape=(aggregate.size, nc))
-        pattern_c = (P.T @ pattern @ P).tocsr()
-        pattern_c.sort_indices()
-        colour_c = greedy_colours(pattern_c.indptr.astype(np.int64),
-                                  pattern_c.indices.astype(np.int64))
+        ip_c, ix_c = coarse_pattern(ip, ix, aggregate, nc)  # of P^T A P
+        colour_c = greedy_colours(ip_c, ix_c)
         perm_c, last_c = sweep_order(colour_c)
-        indptr_c, cols_c, _, new_c = _renumbered(pattern_c, perm_c)
+        indptr_c, cols_c, _, new_c = renumbered(ip_c, ix_c, perm_c)
         # the aggregates and the Galerkin map between the renumbered levels: fine entry
         # (r, c) is summed into coarse entry (agg[r], agg[c])
         agg = new_c[aggregate[perm]]
@@ -222,7 +204,7 @@ def build_hierarchy(grid, max_coarse=64):
         indptrs.append(indptr_c)
         indices.append(cols_c)
         lasts.append(last_c)
-        pattern, perm, indptr, cols = pattern_c, perm_c, indptr_c, cols_c
+        ip, ix, perm, indptr, cols = ip_c, ix_c, perm_c, indptr_c, cols_c
     sizes = np.array(sizes, dtype=np.int64)
     nnz = np.array([ix.size for ix in indices], dtype=np.int64)
     empty = np.zeros(0, dtype=np.int64)

@@ -1,0 +1,75 @@
+"""The hierarchy's pattern kernels against the scipy products they replaced: the same
+arrays, to the index and the dtype."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from phasetumour.diffuse.multigrid.hierarchy import _coarsen
+from phasetumour.diffuse.multigrid.patterns import coarse_pattern, renumbered
+from phasetumour.grid.refinement import Levels, grid_for_shape
+from phasetumour.grid.tree import build_tree
+
+
+def reference_renumbered(pattern, perm):
+    """scipy's permutation, the entries carrying their old positions (exact in floats)."""
+    n = pattern.shape[0]
+    new = np.empty(n, dtype=np.int64)
+    new[perm] = np.arange(n)
+    numbered = sp.csr_matrix((np.arange(pattern.nnz, dtype=np.float64), pattern.indices,
+                              pattern.indptr), shape=pattern.shape)
+    permuted = numbered[perm][:, perm].tocsr()
+    permuted.sort_indices()
+    return (permuted.indptr.astype(np.int64), permuted.indices.astype(np.int64),
+            permuted.data.astype(np.int64), new)
+
+
+def reference_coarse_pattern(pattern, aggregate, n_coarse):
+    P = sp.csr_matrix((np.ones(aggregate.size), (np.arange(aggregate.size), aggregate)),
+                      shape=(aggregate.size, n_coarse))
+    coarse = (P.T @ pattern @ P).tocsr()
+    coarse.sort_indices()
+    return coarse.indptr.astype(np.int64), coarse.indices.astype(np.int64)
+
+
+def grids():
+    yield grid_for_shape(Levels.from_sizes(2.0, 0.03, 0.1, 0.5),
+                         lambda x, y: 1.0 - np.hypot(x / 1.3, y), 0.15)
+
+    def shell(centre, h, level):
+        r = np.sqrt(sum(c * c for c in centre))
+        return np.abs(r - 0.6) < 0.05 + h * np.sqrt(3) / 2
+    yield build_tree(1.0, 1, 6, shell, dim=3)
+
+
+@pytest.mark.parametrize("grid", list(grids()), ids=["quadtree", "octree"])
+def test_pattern_kernels_give_the_scipy_products_on_every_level(grid):
+    rng = np.random.default_rng(3)
+    st = grid.stencil
+    ip, ix = st.indptr, st.indices
+    level, position = grid.level, grid.position
+    levels = 0
+    while True:
+        n = ip.size - 1
+        pattern = sp.csr_matrix((np.ones(ix.size), ix, ip), shape=(n, n))
+        perm = rng.permutation(n)
+        for ours, theirs in zip(renumbered(ip, ix, perm), reference_renumbered(pattern, perm)):
+            assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)
+        coarse = _coarsen(level, position, 8)
+        if coarse is None:
+            break
+        aggregate, level, position = coarse
+        ip, ix = coarse_pattern(ip, ix, aggregate, level.size)
+        expected = reference_coarse_pattern(pattern, aggregate, level.size)
+        for ours, theirs in zip((ip, ix), expected):
+            assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)
+        levels += 1
+    assert levels >= 3
+
+
+def test_coarse_pattern_wants_aggregates_in_the_order_of_their_cells():
+    ip, ix = np.array([0, 1, 2, 3]), np.array([0, 1, 2])
+    with pytest.raises(ValueError):
+        coarse_pattern(ip, ix, np.array([1, 0, 1]), 2)
+    with pytest.raises(ValueError):
+        coarse_pattern(ip, ix, np.array([0, 0, 2]), 3)
