@@ -11,8 +11,8 @@ Faces are found from the leaves' sorted Morton keys alone (:func:`build_faces`).
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
+from ..core.jit import jit, unsigned
 from .morton import morton_key
 
 
@@ -54,66 +54,146 @@ def leaf_at(morton, *fine):
     return np.searchsorted(morton, morton_key(*fine), side="right") - 1
 
 
+@jit
+def _across(morton, level, max_level, dim, axis, sign, other):
+    """``other[c]``: the leaf holding the finest cell across side ``(axis, sign)`` of
+    leaf ``c`` next to its first corner, or -1 outside the box."""
+    n = morton.size
+    mask = np.uint64(0)  # the axis's bits of a finest-level key
+    for t in range(max_level):
+        mask |= np.uint64(1) << np.uint64(dim * t + axis)
+    for c in range(n):
+        key = np.uint64(morton[c])
+        own = key & mask
+        if sign == 1:
+            # corner + span along the axis, added on the axis's bits (the others set, so
+            # the carry runs through them); a carry out of the top wraps below ``own``
+            span = np.uint64(1) << np.uint64(dim * (max_level - level[c]) + axis)
+            moved = ((own | ~mask) + span) & mask
+            if moved <= own:
+                other[c] = -1
+                continue
+        else:
+            if own == 0:
+                other[c] = -1
+                continue
+            moved = (own - np.uint64(1)) & mask
+        target = np.int64(moved | (key & ~mask))
+        # the leaves tile the keys in order: a larger key lies after c, a smaller one
+        # before; gallop from c, then bisect (neighbours are mostly near in Z-order)
+        if sign == 1:
+            lo, step = c, 1  # morton[lo] <= target
+            hi = c + 1
+            while hi < n and morton[unsigned(hi)] <= target:
+                lo = hi
+                step *= 2
+                hi = c + step
+            hi = min(hi, n)  # morton[hi] > target or hi == n
+        else:
+            hi, step = c, 1  # morton[hi] > target
+            lo = c - 1
+            while lo > 0 and morton[unsigned(lo)] > target:
+                hi = lo
+                step *= 2
+                lo = max(c - step, 0)
+            # morton[lo] <= target (morton[0] == 0)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if morton[unsigned(mid)] <= target:
+                lo = mid
+            else:
+                hi = mid
+        other[c] = lo
+
+
 def build_faces(level, position, morton, box, max_level):
     """List every face between leaves, each once, from the leaves' sorted Morton keys.
 
     Each leaf looks across each of its ``2 d`` sides at the finest-lattice cell next to
-    its first corner there and finds the leaf holding it (:func:`leaf_at`). A neighbour
-    of its own level gives a face, listed by the lower cell along the axis; a coarser
-    neighbour (one level up, the tree being 2:1 balanced) gives a hanging face of the
-    fine cell's size, listed by the fine cell; a finer neighbour lists the faces itself.
-    A face's ``length`` is its measure: a length in 2D, an area (:math:`h^2`) in 3D.
-    Memory and time go with the number of leaves, not with the finest lattice.
+    its first corner there and finds the leaf holding it (:func:`leaf_at`, done by
+    :func:`_across` with a search from the leaf itself). A neighbour of its own level
+    gives a face, listed by the lower cell along the axis; a coarser neighbour (one
+    level up, the tree being 2:1 balanced) gives a hanging face of the fine cell's
+    size, listed by the fine cell; a finer neighbour lists the faces itself. A face's
+    ``length`` is its measure: a length in 2D, an area (:math:`h^2`) in 3D. Memory and
+    time go with the number of leaves, not with the finest lattice. The faces come
+    axis by axis, side ``+`` then ``-``, same-level faces then hanging ones, each in
+    leaf order (``tests/test_faces.py`` holds the numpy version as the reference).
     """
     dim = len(position)
     h = 2.0 * box / np.left_shift(1, level)
-    span = np.left_shift(1, max_level - level)
-    n = 1 << max_level
-    corner = tuple(p * span for p in position)  # the leaf's lowest finest cell
-    leaf = np.arange(level.size)
     measure = h ** (dim - 1)
+    leaf = np.arange(level.size)
+    other = np.empty(level.size, dtype=np.int64)
     a_list, b_list, len_list, dist_list, axis_list = [], [], [], [], []
     for axis in range(dim):
         for sign in (1, -1):
-            step = span if sign == 1 else -1
-            across = tuple(c + step if a == axis else c for a, c in enumerate(corner))
-            inside = (across[axis] >= 0) & (across[axis] < n)
-            c = leaf[inside]
-            other = leaf_at(morton, *(q[inside] for q in across))
-            jump = level[c] - level[other]
+            _across(morton, level, max_level, dim, axis, sign, other)
+            inside = other >= 0
+            c, o = leaf[inside], other[inside]
+            jump = level[c] - level[o]
             if np.any(jump > 1):
                 raise AssertionError("unbalanced tree: a face joins leaves two levels apart")
             same = (jump == 0) & (sign == 1)
             hanging = jump == 1
-            for keep, dist in ((same, h[c]), (hanging, 1.5 * h[c])):
-                lower, upper = (c[keep], other[keep]) if sign == 1 else (other[keep], c[keep])
+            for keep, scale in ((same, 1.0), (hanging, 1.5)):
+                cells = c[keep]
+                lower, upper = (cells, o[keep]) if sign == 1 else (o[keep], cells)
                 a_list.append(lower)
                 b_list.append(upper)
-                len_list.append(measure[c][keep])
-                dist_list.append(dist[keep])
+                len_list.append(measure[cells])
+                dist_list.append(h[cells] if scale == 1.0 else scale * h[cells])
                 axis_list.append(np.full(lower.size, axis, dtype=np.int8))
     return Faces(a=np.concatenate(a_list), b=np.concatenate(b_list),
                  length=np.concatenate(len_list), dist=np.concatenate(dist_list),
                  axis=np.concatenate(axis_list))
 
 
+@jit
+def _stencil(a, b, weight, indptr, indices, data):
+    """Fill the CSR rows (``indptr`` given): each face in both rows, the diagonal,
+    columns sorted by insertion (rows have a few entries)."""
+    n = indptr.size - 1
+    fill = indptr[:-1].copy()
+    for f in range(a.size):
+        for r, col in ((a[f], b[f]), (b[f], a[f])):
+            q = fill[unsigned(r)]
+            indices[unsigned(q)] = col
+            data[unsigned(q)] = weight[f]
+            fill[unsigned(r)] = q + 1
+    for r in range(n):
+        q = fill[r]
+        indices[unsigned(q)] = r
+        data[unsigned(q)] = 0.0
+        start = indptr[r]
+        # sort the row: insertion, moving the weights along
+        for k in range(start + 1, indptr[r + 1]):
+            col, w = indices[unsigned(k)], data[unsigned(k)]
+            m = k
+            while m > start and indices[unsigned(m - 1)] > col:
+                indices[unsigned(m)] = indices[unsigned(m - 1)]
+                data[unsigned(m)] = data[unsigned(m - 1)]
+                m -= 1
+            indices[unsigned(m)] = col
+            data[unsigned(m)] = w
+
+
 def build_stencil(faces, n_cells):
     """CSR pattern of the face graph plus the diagonal, columns sorted per row.
 
-    scipy's COO-to-CSR conversion buckets the entries by row in one pass and then sorts
-    each short row: 0.8 s on a 2-million-leaf octree, where a lexicographic sort of all its
-    entries took 1.7 s (the same arrays). No pair (row, column) occurs
-    twice, so nothing is summed.
+    Each row holds its faces and the diagonal, sorted by a kernel; the arrays of the
+    scipy COO-to-CSR conversion it replaced (``tests/test_faces.py``), which took 17 ms
+    of a 84k-cell regrid. No pair (row, column) occurs twice, so nothing is summed.
     """
     w = faces.transmissibility
-    diag = np.arange(n_cells)
-    rows = np.concatenate([faces.a, faces.b, diag])
-    cols = np.concatenate([faces.b, faces.a, diag])
-    weight = np.concatenate([w, w, np.zeros(n_cells)])
-    csr = sp.coo_matrix((weight, (rows, cols)), shape=(n_cells, n_cells)).tocsr()
-    csr.sort_indices()
-    indptr = csr.indptr.astype(np.int64)
-    indices = csr.indices.astype(np.int64)
-    row_of = np.repeat(np.arange(n_cells), np.diff(indptr))
+    a = np.ascontiguousarray(faces.a, dtype=np.int64)
+    b = np.ascontiguousarray(faces.b, dtype=np.int64)
+    counts = np.bincount(a, minlength=n_cells) + np.bincount(b, minlength=n_cells) + 1
+    indptr = np.zeros(n_cells + 1, dtype=np.int64)
+    np.cumsum(counts, out=indptr[1:])
+    indices = np.empty(indptr[-1], dtype=np.int64)
+    weight = np.empty(indptr[-1], dtype=np.float64)
+    _stencil(a, b, w, indptr, indices, weight)
+    row_of = np.repeat(np.arange(n_cells), counts)
     diag_pos = np.flatnonzero(indices == row_of)
-    return Stencil(indptr=indptr, indices=indices, weight=csr.data, diag=diag_pos)
+    return Stencil(indptr=indptr, indices=indices, weight=weight, diag=diag_pos)
