@@ -106,6 +106,35 @@ def _across(morton, level, max_level, dim, axis, sign, other):
         other[c] = lo
 
 
+@jit
+def _faces(morton, level, h, measure, max_level, dim, other, a, b, length, dist, axis_of):
+    """Write the faces (:func:`build_faces`) into ``a``, ``b``, ... and return their
+    number, or -1 if two leaves across a face are two levels apart."""
+    n = morton.size
+    m = 0
+    for axis in range(dim):
+        for sign in (1, -1):
+            _across(morton, level, max_level, dim, axis, sign, other)
+            for hanging in (False, True):
+                if sign == -1 and not hanging:
+                    continue  # a same-level face is listed from its lower cell
+                for c in range(n):
+                    o = other[c]
+                    if o < 0:
+                        continue
+                    jump = level[c] - level[unsigned(o)]
+                    if jump > 1:
+                        return -1
+                    if jump != (1 if hanging else 0):
+                        continue
+                    a[m], b[m] = (c, o) if sign == 1 else (o, c)
+                    length[m] = measure[c]
+                    dist[m] = 1.5 * h[c] if hanging else h[c]
+                    axis_of[m] = axis
+                    m += 1
+    return m
+
+
 def build_faces(level, position, morton, box, max_level):
     """List every face between leaves, each once, from the leaves' sorted Morton keys.
 
@@ -123,36 +152,25 @@ def build_faces(level, position, morton, box, max_level):
     dim = len(position)
     h = 2.0 * box / np.left_shift(1, level)
     measure = h ** (dim - 1)
-    leaf = np.arange(level.size)
-    other = np.empty(level.size, dtype=np.int64)
-    a_list, b_list, len_list, dist_list, axis_list = [], [], [], [], []
-    for axis in range(dim):
-        for sign in (1, -1):
-            _across(morton, level, max_level, dim, axis, sign, other)
-            inside = other >= 0
-            c, o = leaf[inside], other[inside]
-            jump = level[c] - level[o]
-            if np.any(jump > 1):
-                raise AssertionError("unbalanced tree: a face joins leaves two levels apart")
-            same = (jump == 0) & (sign == 1)
-            hanging = jump == 1
-            for keep, scale in ((same, 1.0), (hanging, 1.5)):
-                cells = c[keep]
-                lower, upper = (cells, o[keep]) if sign == 1 else (o[keep], cells)
-                a_list.append(lower)
-                b_list.append(upper)
-                len_list.append(measure[cells])
-                dist_list.append(h[cells] if scale == 1.0 else scale * h[cells])
-                axis_list.append(np.full(lower.size, axis, dtype=np.int8))
-    return Faces(a=np.concatenate(a_list), b=np.concatenate(b_list),
-                 length=np.concatenate(len_list), dist=np.concatenate(dist_list),
-                 axis=np.concatenate(axis_list))
+    n = level.size
+    most = 2 * dim * n  # a leaf lists at most one face a side
+    a, b = np.empty(most, dtype=np.int64), np.empty(most, dtype=np.int64)
+    length, dist = np.empty(most), np.empty(most)
+    axis = np.empty(most, dtype=np.int8)
+    m = _faces(np.ascontiguousarray(morton, dtype=np.int64),
+               np.ascontiguousarray(level, dtype=np.int64), h, measure, max_level, dim,
+               np.empty(n, dtype=np.int64), a, b, length, dist, axis)
+    if m < 0:
+        raise AssertionError("unbalanced tree: a face joins leaves two levels apart")
+    return Faces(a=a[:m].copy(), b=b[:m].copy(), length=length[:m].copy(),
+                 dist=dist[:m].copy(), axis=axis[:m].copy())
 
 
 @jit
-def _stencil(a, b, weight, indptr, indices, data):
+def _stencil(a, b, weight, indptr, indices, data, diag):
     """Fill the CSR rows (``indptr`` given): each face in both rows, the diagonal,
-    columns sorted by insertion (rows have a few entries)."""
+    columns sorted by insertion (rows have a few entries); ``diag``: where each row's
+    diagonal ends up."""
     n = indptr.size - 1
     fill = indptr[:-1].copy()
     for f in range(a.size):
@@ -176,6 +194,9 @@ def _stencil(a, b, weight, indptr, indices, data):
                 m -= 1
             indices[unsigned(m)] = col
             data[unsigned(m)] = w
+        for k in range(start, indptr[r + 1]):
+            if indices[unsigned(k)] == r:
+                diag[r] = k
 
 
 def build_stencil(faces, n_cells):
@@ -193,7 +214,6 @@ def build_stencil(faces, n_cells):
     np.cumsum(counts, out=indptr[1:])
     indices = np.empty(indptr[-1], dtype=np.int64)
     weight = np.empty(indptr[-1], dtype=np.float64)
-    _stencil(a, b, w, indptr, indices, weight)
-    row_of = np.repeat(np.arange(n_cells), counts)
-    diag_pos = np.flatnonzero(indices == row_of)
+    diag_pos = np.empty(n_cells, dtype=np.int64)
+    _stencil(a, b, w, indptr, indices, weight, diag_pos)
     return Stencil(indptr=indptr, indices=indices, weight=weight, diag=diag_pos)
