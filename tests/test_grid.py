@@ -180,3 +180,52 @@ def test_colour_orders_are_the_stable_sorts_of_the_int64_keys(grids):
     assert small_keys(wide) is wide  # past 255 the keys stay as they are
     assert np.array_equal(np.argsort(small_keys(wide % 7), kind="stable"),
                           np.argsort(wide % 7, kind="stable"))
+
+
+def reference_phase_rules(levels, grid, phi, buffer):
+    """The rules by a KD-tree query of every node (what phase_rules spares)."""
+    from scipy.spatial import cKDTree
+
+    from phasetumour.grid.refinement import _half_diagonal
+    band, inner = np.abs(phi) < 1.0, phi >= 1.0
+    h_band = grid.h[band].max()
+    band_tree = cKDTree(np.column_stack([c[band] for c in grid.centre]))
+    inner_tree = cKDTree(np.column_stack([c[inner] for c in grid.centre]))
+
+    def rules(centre, h, level):
+        pts = np.column_stack(centre)
+        reach = buffer + _half_diagonal(h, levels.dim) + _half_diagonal(h_band, levels.dim)
+        split = band_tree.query(pts, distance_upper_bound=reach)[0] < reach
+        if level < levels.interior:
+            split |= inner_tree.query(pts, p=np.inf, distance_upper_bound=h / 2)[0] < h / 2
+        return split
+    return rules
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_phase_rules_decide_every_node_as_a_query_of_each_would(dim):
+    from phasetumour.grid.refinement import phase_rules
+    from phasetumour.grid.tree import build_tree
+
+    levels = Levels.from_sizes(2.0, 0.02 if dim == 2 else 0.06, 0.1, 0.5, dim=dim)
+    first = grid_for_shape(levels, lambda *c: 1.0 - np.sqrt(sum(x * x for x in c)), 0.15)
+    # a shifted ellipse, so that the band moves off the old fine cells
+    r = np.sqrt(((first.x - 0.2) / 1.2) ** 2 + sum(c ** 2 for c in first.centre[1:]))
+    phi = initial_phi(0.8 - r, EPS)
+    logs = []
+    for make in (phase_rules, reference_phase_rules):
+        rules, log = make(levels, first, phi, 0.04), {}
+
+        def recorded(centre, h, level, rules=rules, log=log):
+            split = rules(centre, h, level)
+            log[level] = (np.column_stack(centre).copy(), split.copy())
+            return split
+        tree = build_tree(levels.box, levels.coarse, levels.fine, recorded, dim)
+        logs.append((tree, log))
+    (tree, log), (ref_tree, ref_log) = logs
+    assert np.array_equal(tree.level, ref_tree.level)
+    assert np.array_equal(tree.morton, ref_tree.morton)
+    assert log.keys() == ref_log.keys() and len(log) >= 3
+    for level in log:
+        assert np.array_equal(log[level][0], ref_log[level][0])
+        assert np.array_equal(log[level][1], ref_log[level][1])

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .morton import morton_key
 from .neighbours import with_neighbours
 from .quadtree import cell_size, level_for
 from .tree import from_leaves as _from_leaves
@@ -62,30 +63,69 @@ def shape_rules(levels, signed_distance, half_width):
     return rules
 
 
+#: Slack of the distance bounds that spare queries (times the box): far above the
+#: rounding of centres and distances (1e-16 of the box), far below any cell.
+BOUND_SLACK = 1e-9
+
+
 def phase_rules(levels, grid, phi, buffer):
     """Rules from the phase field on the current grid.
 
-    The fine band is every point within ``buffer`` of a cell with :math:`|\\varphi| < 1`;
-    the interior is every cell with :math:`\\varphi = 1`.
+    The fine band is every point within ``buffer`` of a cell with :math:`|\varphi| < 1`;
+    the interior is every cell with :math:`\varphi = 1`.
+
+    A node is split towards the band if its centre is nearer than ``reach`` to a band
+    centre (the KD-tree's distance). Most nodes of the fine levels need no query: the
+    band centre nearest to a node's parent (its witness) bounds the node's distance
+    from above, and a bound below ``reach`` by :data:`BOUND_SLACK` decides the split as
+    the query would (the query's distance is never above the witness's). The witness
+    is handed down to the children of a node that was not asked.
     """
     band = np.abs(phi) < 1.0
     inner = phi >= 1.0
+    dim = levels.dim
     h_band = grid.h[band].max() if band.any() else 0.0
-    band_tree = cKDTree(np.column_stack([c[band] for c in grid.centre])) if band.any() else None
+    band_pts = np.column_stack([c[band] for c in grid.centre])
+    band_tree = cKDTree(band_pts) if band.any() else None
     inner_tree = cKDTree(np.column_stack([c[inner] for c in grid.centre])) if inner.any() else None
+    slack = BOUND_SLACK * levels.box
+    known = {"level": None}  # the last level asked: its nodes' keys, sorted, and witnesses
+
+    def band_split(centre, h, level, pts):
+        reach = buffer + _half_diagonal(h, dim) + _half_diagonal(h_band, dim)
+        position = tuple(np.rint((c + levels.box) / h - 0.5).astype(np.int64) for c in centre)
+        witness = np.full(pts.shape[0], -1)
+        if known["level"] == level - 1 and known["key"].size:
+            parent = morton_key(*(p >> 1 for p in position))
+            at = np.minimum(np.searchsorted(known["key"], parent), known["key"].size - 1)
+            witness = np.where(known["key"][at] == parent, known["witness"][at], -1)
+        sure = witness >= 0
+        near = band_pts[witness[sure]]
+        bound = np.sqrt(sum((c[sure] - near[:, a]) ** 2 for a, c in enumerate(centre)))
+        sure[sure] = bound < reach - slack
+        ask = ~sure
+        dist, found = band_tree.query(pts[ask], distance_upper_bound=reach)
+        split = sure.copy()
+        split[ask] = dist < reach
+        witness[ask] = np.where(found < band_pts.shape[0], found, -1)
+        key = morton_key(*position)
+        if key.size > 1 and not np.all(key[1:] > key[:-1]):
+            order = np.argsort(key)
+            key, witness = key[order], witness[order]
+        known.update(level=level, key=key, witness=witness)
+        return split
 
     def rules(centre, h, level):
         split = np.zeros(centre[0].shape, bool)
         pts = np.column_stack(centre)
         if band_tree is not None:
-            reach = (buffer + _half_diagonal(h, levels.dim)
-                     + _half_diagonal(h_band, levels.dim))
-            dist, _ = band_tree.query(pts, distance_upper_bound=reach)
-            split |= dist < reach
+            split = band_split(centre, h, level, pts)
         if level < levels.interior and inner_tree is not None:
-            # A node holds an interior leaf iff that leaf's centre lies in it.
-            dist, _ = inner_tree.query(pts, p=np.inf, distance_upper_bound=h / 2)
-            split |= dist < h / 2
+            # A node holds an interior leaf iff that leaf's centre lies in it (asked of
+            # the nodes not split yet: the others stay split either way).
+            rest = ~split
+            dist, _ = inner_tree.query(pts[rest], p=np.inf, distance_upper_bound=h / 2)
+            split[rest] = dist < h / 2
         return split
     return rules
 
