@@ -53,8 +53,11 @@ def test_pattern_kernels_give_the_scipy_products_on_every_level(grid):
         n = ip.size - 1
         pattern = sp.csr_matrix((np.ones(ix.size), ix, ip), shape=(n, n))
         perm = rng.permutation(n)
-        for ours, theirs in zip(renumbered(ip, ix, perm), reference_renumbered(pattern, perm)):
-            assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)
+        ours = renumbered(ip, ix, perm)
+        for mine, theirs in zip(ours, reference_renumbered(pattern, perm)):
+            assert mine.dtype == theirs.dtype and np.array_equal(mine, theirs)
+        rows = np.repeat(np.arange(n), np.diff(ours[0]))
+        assert np.array_equal(ours[4], np.flatnonzero(ours[1] == rows))  # the diagonals
         coarse = _coarsen(level, position, 8)
         if coarse is None:
             break

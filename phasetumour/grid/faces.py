@@ -174,11 +174,15 @@ def _stencil(a, b, weight, indptr, indices, data, diag):
     n = indptr.size - 1
     fill = indptr[:-1].copy()
     for f in range(a.size):
-        for r, col in ((a[f], b[f]), (b[f], a[f])):
-            q = fill[unsigned(r)]
-            indices[unsigned(q)] = col
-            data[unsigned(q)] = weight[f]
-            fill[unsigned(r)] = q + 1
+        r, col = a[f], b[f]
+        q = fill[unsigned(r)]
+        indices[unsigned(q)] = col
+        data[unsigned(q)] = weight[f]
+        fill[unsigned(r)] = q + 1
+        q = fill[unsigned(col)]
+        indices[unsigned(q)] = r
+        data[unsigned(q)] = weight[f]
+        fill[unsigned(col)] = q + 1
     for r in range(n):
         q = fill[r]
         indices[unsigned(q)] = r

@@ -179,9 +179,10 @@ def build_hierarchy(grid, max_coarse=64):
     ip, ix = st.indptr, st.indices
     level, position = grid.level, grid.position
     perm, last = sweep_order(grid.colour)
-    indptr, cols, entry_permutation, _ = renumbered(ip, ix, perm)
+    indptr, cols, entry_permutation, _, diag = renumbered(ip, ix, perm)
     permutation = perm
     sizes, indptrs, indices, aggregates, maps, lasts = [n], [indptr], [cols], [], [], [last]
+    diags = [diag]
     while True:
         coarse = _coarsen(level, position, max_coarse)
         if coarse is None:
@@ -191,7 +192,7 @@ def build_hierarchy(grid, max_coarse=64):
         ip_c, ix_c = coarse_pattern(ip, ix, aggregate, nc)  # of P^T A P
         colour_c = greedy_colours(ip_c, ix_c)
         perm_c, last_c = sweep_order(colour_c)
-        indptr_c, cols_c, _, new_c = renumbered(ip_c, ix_c, perm_c)
+        indptr_c, cols_c, _, new_c, diag_c = renumbered(ip_c, ix_c, perm_c)
         # the aggregates and the Galerkin map between the renumbered levels: fine entry
         # (r, c) is summed into coarse entry (agg[r], agg[c])
         agg = new_c[aggregate[perm]]
@@ -204,25 +205,24 @@ def build_hierarchy(grid, max_coarse=64):
         indptrs.append(indptr_c)
         indices.append(cols_c)
         lasts.append(last_c)
+        diags.append(diag_c)
         ip, ix, perm, indptr, cols = ip_c, ix_c, perm_c, indptr_c, cols_c
     sizes = np.array(sizes, dtype=np.int64)
     nnz = np.array([ix.size for ix in indices], dtype=np.int64)
     empty = np.zeros(0, dtype=np.int64)
     nnz_offset = np.concatenate([[0], np.cumsum(nnz)]).astype(np.int64)
-    diagonal = np.concatenate([
-        offset + np.flatnonzero(ix == np.repeat(np.arange(ip.size - 1), np.diff(ip)))
-        for offset, ip, ix in zip(nnz_offset, indptrs, indices)])
-    assert diagonal.size == sizes.sum()  # one diagonal entry per row
+    # one diagonal entry per row (renumbered checks), in the entries of all levels
+    diagonal = np.concatenate([offset + d for offset, d in zip(nnz_offset, diags)])
     return TreeHierarchy(
         sizes=sizes,
         cell_offset=np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
         nnz_offset=nnz_offset,
-        indptr=np.concatenate(indptrs).astype(np.int64),
+        indptr=np.concatenate(indptrs),
         # 32-bit column indices: the cycle streams them, and they are half its traffic
         indices=np.concatenate(indices).astype(np.int32),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
         entry_map=np.concatenate(maps) if maps else empty,
         last_colour=np.array(lasts, dtype=np.int64),
-        permutation=permutation.astype(np.int64),
-        entry_permutation=entry_permutation.astype(np.int64),
-        diagonal=diagonal.astype(np.int64))
+        permutation=permutation.astype(np.int64, copy=False),
+        entry_permutation=entry_permutation,
+        diagonal=diagonal)

@@ -13,7 +13,7 @@ from ...core.jit import jit, unsigned
 
 
 @jit
-def _renumber(indptr, indices, perm, new, out_indptr, out_indices, out_entry):
+def _renumber(indptr, indices, perm, new, out_indptr, out_indices, out_entry, diag):
     for r in range(perm.size):
         new[unsigned(perm[r])] = r
     out_indptr[0] = 0
@@ -33,12 +33,17 @@ def _renumber(indptr, indices, perm, new, out_indptr, out_indices, out_entry):
             out_entry[unsigned(q)] = k
             m += 1
         out_indptr[r + 1] = m
+        diag[r] = -1
+        for k in range(start, m):
+            if out_indices[unsigned(k)] == r:
+                diag[r] = k
 
 
 def renumbered(indptr, indices, perm):
     """The CSR pattern with cell ``r`` the old cell ``perm[r]``, columns sorted: its
-    ``indptr``, ``indices``, the old stored entry of every new one, and the new number
-    of every old cell (all int64)."""
+    ``indptr``, ``indices``, the old stored entry of every new one, the new number of
+    every old cell, and the position of every row's diagonal entry (all int64;
+    ``ValueError`` if a row has none)."""
     n = indptr.size - 1
     perm = np.ascontiguousarray(perm, dtype=np.int64)
     if perm.size != n:
@@ -47,10 +52,13 @@ def renumbered(indptr, indices, perm):
     out_indptr = np.empty(n + 1, dtype=np.int64)
     out_indices = np.empty(indices.size, dtype=np.int64)
     out_entry = np.empty(indices.size, dtype=np.int64)
+    diag = np.empty(n, dtype=np.int64)
     _renumber(np.ascontiguousarray(indptr, dtype=np.int64),
               np.ascontiguousarray(indices, dtype=np.int64), perm, new, out_indptr,
-              out_indices, out_entry)
-    return out_indptr, out_indices, out_entry, new
+              out_indices, out_entry, diag)
+    if n and diag.min() < 0:
+        raise ValueError("a row of the pattern has no diagonal entry")
+    return out_indptr, out_indices, out_entry, new, diag
 
 
 @jit
