@@ -229,3 +229,19 @@ def test_phase_rules_decide_every_node_as_a_query_of_each_would(dim):
     for level in log:
         assert np.array_equal(log[level][0], ref_log[level][0])
         assert np.array_equal(log[level][1], ref_log[level][1])
+
+
+def test_transfer_overlaps_are_those_of_a_sorted_union_and_two_searches(grids):
+    from phasetumour.grid.morton import sorted_union
+
+    first, second = grids
+    for old, new in ((first, second), (second, first), (first, first)):
+        move = Transfer(old, new)
+        cuts = sorted_union(old.morton, new.morton)
+        length = np.diff(np.append(cuts, 1 << (2 * old.max_level))).astype(float)
+        src = np.searchsorted(old.morton, cuts, side="right") - 1
+        dst = np.searchsorted(new.morton, cuts, side="right") - 1
+        norm = np.bincount(dst, weights=length, minlength=new.n_cells)
+        for ours, theirs in ((move.length, length), (move.src, src), (move.dst, dst),
+                             (move.norm, norm)):
+            assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)
