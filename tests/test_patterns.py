@@ -32,6 +32,29 @@ def reference_coarse_pattern(pattern, aggregate, n_coarse):
     return coarse.indptr.astype(np.int64), coarse.indices.astype(np.int64)
 
 
+def reference_coarsen(level, position, max_coarse):
+    """The numpy version of _coarsen: runs of equal packed parent keys."""
+    n = level.size
+    if n <= max_coarse or level.max() == 0:
+        return None
+    parent = level - 1
+    for p in position:
+        parent = (parent << 16) | (p >> 1)
+    start = np.flatnonzero(np.concatenate(([True], parent[1:] != parent[:-1])))
+    length = np.diff(np.append(start, n))
+    family = np.repeat(length, length)
+    merge = (family == 1 << len(position)) & (level > 0)
+    if not merge.any():
+        return None
+    first = np.ones(n, dtype=bool)
+    first[1:] = ~(merge[1:] & (parent[1:] == parent[:-1]))
+    aggregate = np.cumsum(first) - 1
+    order = np.flatnonzero(first)
+    key_level = np.where(merge, level - 1, level)
+    return aggregate, key_level[order], tuple(np.where(merge, p >> 1, p)[order]
+                                              for p in position)
+
+
 def grids():
     yield grid_for_shape(Levels.from_sizes(2.0, 0.03, 0.1, 0.5),
                          lambda x, y: 1.0 - np.hypot(x / 1.3, y), 0.15)
@@ -59,8 +82,13 @@ def test_pattern_kernels_give_the_scipy_products_on_every_level(grid):
         rows = np.repeat(np.arange(n), np.diff(ours[0]))
         assert np.array_equal(ours[4], np.flatnonzero(ours[1] == rows))  # the diagonals
         coarse = _coarsen(level, position, 8)
+        expected = reference_coarsen(level, position, 8)
+        assert (coarse is None) == (expected is None)
         if coarse is None:
             break
+        for ours, theirs in zip((coarse[0], coarse[1], *coarse[2]),
+                                (expected[0], expected[1], *expected[2])):
+            assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)
         aggregate, level, position = coarse
         ip, ix = coarse_pattern(ip, ix, aggregate, level.size)
         expected = reference_coarse_pattern(pattern, aggregate, level.size)

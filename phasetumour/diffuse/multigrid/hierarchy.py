@@ -121,13 +121,42 @@ class TreeHierarchy:
         return self.aggregate[self.cell_offset[level]:self.cell_offset[level + 1]]
 
 
-def _pack(level, position):
-    # (level, position) in one int64, ordered as the tuples are: 4 bits of level and
-    # 16 of each coordinate (positions stay below 2**15)
-    key = level
-    for p in position:
-        key = (key << 16) | p
-    return key
+@jit
+def _merge_families(level, position, size, aggregate, coarse_level, coarse_position):
+    """Number the aggregates of :func:`_coarsen` from the runs of cells with one parent
+    (``size`` cells of a level above 0 make a complete family); the number of coarse
+    cells, or -1 if no family is complete."""
+    n = level.size
+    nc = 0
+    merged = False
+    i = 0
+    while i < n:
+        j = i + 1
+        while j < n and level[j] == level[i]:
+            same = True
+            for p in position:
+                if p[j] >> 1 != p[i] >> 1:
+                    same = False
+            if not same:
+                break
+            j += 1
+        if j - i == size and level[i] > 0:
+            merged = True
+            for k in range(i, j):
+                aggregate[k] = nc
+            coarse_level[nc] = level[i] - 1
+            for a in range(len(position)):
+                coarse_position[a][nc] = position[a][i] >> 1
+            nc += 1
+        else:
+            for k in range(i, j):
+                aggregate[k] = nc
+                coarse_level[nc] = level[k]
+                for a in range(len(position)):
+                    coarse_position[a][nc] = position[a][k]
+                nc += 1
+        i = j
+    return nc if merged else -1
 
 
 def _coarsen(level, position, max_coarse):
@@ -139,28 +168,25 @@ def _coarsen(level, position, max_coarse):
     the deepest: the levels then held 1.7-1.8 times the fine cells, against 1.4 now, and
     CG needed 23-24 iterations from zero to 1e-8 on the merging and epsilon = 0.01
     systems, against 22 now.
+
+    The cells are in Morton order, so the 2^d cells of a complete family are one run
+    of equal parents; a family with a deeper cell is broken by it and runs short. A new
+    aggregate starts at every cell but the later members of a merged family; numbered
+    by their first cell, the coarse level is in Morton order too. (A kernel walks the
+    runs; ``tests/test_patterns.py`` holds the numpy version as the reference.)
     """
     n = level.size
     if n <= max_coarse or level.max() == 0:
         return None
-    # The cells are in Morton order, so the 2^d cells of a complete family are one run
-    # of equal parent keys; a family with a deeper cell is broken by it and runs short.
-    parent = _pack(level - 1, tuple(p >> 1 for p in position))
-    start = np.flatnonzero(np.concatenate(([True], parent[1:] != parent[:-1])))
-    length = np.diff(np.append(start, n))
-    family = np.repeat(length, length)
-    merge = (family == 1 << len(position)) & (level > 0)
-    if not merge.any():
+    position = tuple(np.ascontiguousarray(p, dtype=np.int64) for p in position)
+    aggregate = np.empty(n, dtype=np.int64)
+    coarse_level = np.empty(n, dtype=np.int64)
+    coarse_position = tuple(np.empty(n, dtype=np.int64) for _ in position)
+    nc = _merge_families(np.ascontiguousarray(level, dtype=np.int64), position,
+                         1 << len(position), aggregate, coarse_level, coarse_position)
+    if nc < 0:
         return None
-    # a new aggregate starts at every cell but the later members of a merged family;
-    # numbered by their first cell, the coarse level is in Morton order too
-    first = np.ones(n, dtype=bool)
-    first[1:] = ~(merge[1:] & (parent[1:] == parent[:-1]))
-    aggregate = np.cumsum(first) - 1
-    order = np.flatnonzero(first)
-    key_level = np.where(merge, level - 1, level)
-    return aggregate, key_level[order], tuple(np.where(merge, p >> 1, p)[order]
-                                              for p in position)
+    return aggregate, coarse_level[:nc].copy(), tuple(p[:nc].copy() for p in coarse_position)
 
 
 def build_hierarchy(grid, max_coarse=64):
