@@ -94,9 +94,10 @@ def phase_rules(levels, grid, phi, buffer):
     def band_split(centre, h, level, pts):
         reach = buffer + _half_diagonal(h, dim) + _half_diagonal(h_band, dim)
         position = tuple(np.rint((c + levels.box) / h - 0.5).astype(np.int64) for c in centre)
+        key = morton_key(*position)
         witness = np.full(pts.shape[0], -1)
         if known["level"] == level - 1 and known["key"].size:
-            parent = morton_key(*(p >> 1 for p in position))
+            parent = key >> dim  # the Z-order key of the parent's position
             at = np.minimum(np.searchsorted(known["key"], parent), known["key"].size - 1)
             witness = np.where(known["key"][at] == parent, known["witness"][at], -1)
         sure = witness >= 0
@@ -108,7 +109,6 @@ def phase_rules(levels, grid, phi, buffer):
         split = sure.copy()
         split[ask] = dist < reach
         witness[ask] = np.where(found < band_pts.shape[0], found, -1)
-        key = morton_key(*position)
         if key.size > 1 and not np.all(key[1:] > key[:-1]):
             order = np.argsort(key)
             key, witness = key[order], witness[order]
