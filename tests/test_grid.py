@@ -202,8 +202,8 @@ def reference_phase_rules(levels, grid, phi, buffer):
     return rules
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-def test_phase_rules_decide_every_node_as_a_query_of_each_would(dim):
+@pytest.mark.parametrize("dim, speckle", [(2, False), (3, False), (2, True), (3, True)])
+def test_phase_rules_decide_every_node_as_a_query_of_each_would(dim, speckle):
     from phasetumour.grid.refinement import phase_rules
     from phasetumour.grid.tree import build_tree
 
@@ -212,6 +212,9 @@ def test_phase_rules_decide_every_node_as_a_query_of_each_would(dim):
     # a shifted ellipse, so that the band moves off the old fine cells
     r = np.sqrt(((first.x - 0.2) / 1.2) ** 2 + sum(c ** 2 for c in first.centre[1:]))
     phi = initial_phi(0.8 - r, EPS)
+    if speckle:  # interior cells of every level, the coarse ones' centres on node sides
+        phi[np.random.default_rng(5).random(first.n_cells) < 0.05] = 1.0
+        assert np.unique(first.level[phi >= 1.0]).size >= 3
     logs = []
     for make in (phase_rules, reference_phase_rules):
         rules, log = make(levels, first, phi, 0.04), {}

@@ -68,6 +68,30 @@ def shape_rules(levels, signed_distance, half_width):
 BOUND_SLACK = 1e-9
 
 
+def _inner_tree(levels, grid, inner):
+    """KD-tree of the interior leaves' centres, one a cell of level ``interior - 1``.
+
+    The interior rule asks nodes of levels below ``interior`` whether they hold an
+    interior centre. A leaf of level ``interior`` or finer has its centre at least
+    half its size inside every coarser node holding it, so the node holds it iff it
+    holds the leaf's ancestor cell of level ``interior - 1``, and any one of the
+    centres in that cell answers for all (at 84k cells 2976 of 27304). Coarser interior
+    leaves, whose centres may lie on a node's side, are all kept.
+    """
+    if not inner.any():
+        return None
+    cells = np.flatnonzero(inner)
+    if levels.interior >= 1:
+        fine = grid.level[cells] >= levels.interior
+        # the ancestors' keys, non-decreasing as the leaves are in Morton order
+        shift = levels.dim * (grid.max_level - (levels.interior - 1))
+        ancestor = grid.morton[cells[fine]] >> shift
+        first = np.ones(ancestor.size, dtype=bool)
+        first[1:] = ancestor[1:] != ancestor[:-1]
+        cells = np.concatenate([cells[fine][first], cells[~fine]])
+    return cKDTree(np.column_stack([c[cells] for c in grid.centre]))
+
+
 def phase_rules(levels, grid, phi, buffer):
     """Rules from the phase field on the current grid.
 
@@ -87,7 +111,7 @@ def phase_rules(levels, grid, phi, buffer):
     h_band = grid.h[band].max() if band.any() else 0.0
     band_pts = np.column_stack([c[band] for c in grid.centre])
     band_tree = cKDTree(band_pts) if band.any() else None
-    inner_tree = cKDTree(np.column_stack([c[inner] for c in grid.centre])) if inner.any() else None
+    inner_tree = _inner_tree(levels, grid, inner)
     slack = BOUND_SLACK * levels.box
     known = {"level": None}  # the last level asked: its nodes' keys, sorted, and witnesses
 
