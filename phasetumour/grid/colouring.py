@@ -30,6 +30,16 @@ def greedy_colours(indptr, indices):
     return colour
 
 
+def small_keys(key):
+    """``key`` (non-negative integers) as uint8 when they fit: numpy sorts 8-bit keys
+    stably by radix, in the same order as the int64 merge sort (measured at 84k cells:
+    0.3 ms against 1.7-2.0 ms for by_colour). A greedy colouring of a 2:1 tree has a
+    few colours."""
+    if key.size and key.max() < 256:
+        return key.astype(np.uint8)
+    return key
+
+
 def sweep_order(colour):
     """Cells colour by colour, the largest class last (its residual is the one a
     forward sweep from zero leaves exactly zero), each class in its given order; and
@@ -43,11 +53,3 @@ def sweep_order(colour):
     order = np.argsort(small_keys(key), kind="stable").astype(np.int64)
     return order, int(colour.size - counts.max())
 
-
-def small_keys(key):
-    """``key`` (non-negative integers) as uint8 when they fit: numpy sorts 8-bit keys
-    stably by radix, in the same order as the int64 merge sort (measured at 84k cells:
-    0.3 ms against 1.7-2.0 ms for by_colour). A greedy colouring of a 2:1 tree has a few colours."""
-    if key.size and key.max() < 256:
-        return key.astype(np.uint8)
-    return key

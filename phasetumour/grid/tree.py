@@ -4,10 +4,11 @@ octree) on :math:`D = [-\mathrm{box}, \mathrm{box}]^d`.
 Cells of level :math:`\ell` have size :math:`h_\ell = 2\,\mathrm{box}/2^\ell`. The tree is
 held as one sorted array of node keys per level, the Z-order key of the node's integer
 position on its level's lattice (:func:`~phasetumour.grid.morton.morton_key`; a child's
-key is its parent's followed by ``d`` offset bits); leaves are nodes without children. Everything the kernels need is flattened into
-Morton-ordered leaf arrays and a face list (:mod:`phasetumour.grid.faces`), so no Python
-object ever reaches numba and no array is as large as the finest lattice. One code serves
-both dimensions: positions and centres are tuples of ``dim`` arrays.
+key is its parent's followed by ``d`` offset bits); leaves are nodes without children.
+Everything the kernels need is flattened into Morton-ordered leaf arrays and a face list
+(:mod:`phasetumour.grid.faces`), so no Python object ever reaches numba and no array is
+as large as the finest lattice. One code serves both dimensions: positions and centres
+are tuples of ``dim`` arrays.
 """
 
 from dataclasses import dataclass
