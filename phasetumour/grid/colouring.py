@@ -52,4 +52,3 @@ def sweep_order(colour):
     key = rank[colour]
     order = np.argsort(small_keys(key), kind="stable").astype(np.int64)
     return order, int(colour.size - counts.max())
-
