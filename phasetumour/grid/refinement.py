@@ -95,8 +95,8 @@ def _inner_tree(levels, grid, inner):
 def phase_rules(levels, grid, phi, buffer):
     """Rules from the phase field on the current grid.
 
-    The fine band is every point within ``buffer`` of a cell with :math:`|\varphi| < 1`;
-    the interior is every cell with :math:`\varphi = 1`.
+    The fine band is every point within ``buffer`` of a cell with :math:`|\\varphi| < 1`;
+    the interior is every cell with :math:`\\varphi = 1`.
 
     A node is split towards the band if its centre is nearer than ``reach`` to a band
     centre (the KD-tree's distance). Most nodes of the fine levels need no query: the
