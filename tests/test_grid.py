@@ -163,3 +163,88 @@ def test_greedy_colouring_separates_face_neighbours():
 def test_greedy_colouring_of_a_uniform_grid_is_the_checkerboard():
     grid = uniform_grid(1.0, 4)
     assert np.array_equal(grid.colour, (grid.i + grid.j) % 2)
+
+
+def test_colour_orders_are_the_stable_sorts_of_the_int64_keys(grids):
+    # the uint8 radix sort must give the order of the int64 merge sort, to the index
+    from phasetumour.grid.colouring import small_keys, sweep_order
+
+    for grid in grids:
+        assert np.array_equal(grid.by_colour, np.argsort(grid.colour, kind="stable"))
+        order, _ = sweep_order(grid.colour)
+        counts = np.bincount(grid.colour)
+        rank = np.empty(counts.size, dtype=np.int64)
+        rank[np.argsort(counts, kind="stable")] = np.arange(counts.size)
+        assert np.array_equal(order, np.argsort(rank[grid.colour], kind="stable"))
+    wide = np.random.default_rng(1).integers(0, 300, 1000)
+    assert small_keys(wide) is wide  # past 255 the keys stay as they are
+    assert np.array_equal(np.argsort(small_keys(wide % 7), kind="stable"),
+                          np.argsort(wide % 7, kind="stable"))
+
+
+def reference_phase_rules(levels, grid, phi, buffer):
+    """The rules by a KD-tree query of every node (what phase_rules spares)."""
+    from scipy.spatial import cKDTree
+
+    from phasetumour.grid.refinement import _half_diagonal
+    band, inner = np.abs(phi) < 1.0, phi >= 1.0
+    h_band = grid.h[band].max()
+    band_tree = cKDTree(np.column_stack([c[band] for c in grid.centre]))
+    inner_tree = cKDTree(np.column_stack([c[inner] for c in grid.centre]))
+
+    def rules(centre, h, level):
+        pts = np.column_stack(centre)
+        reach = buffer + _half_diagonal(h, levels.dim) + _half_diagonal(h_band, levels.dim)
+        split = band_tree.query(pts, distance_upper_bound=reach)[0] < reach
+        if level < levels.interior:
+            split |= inner_tree.query(pts, p=np.inf, distance_upper_bound=h / 2)[0] < h / 2
+        return split
+    return rules
+
+
+@pytest.mark.parametrize("dim, speckle", [(2, False), (3, False), (2, True), (3, True)])
+def test_phase_rules_decide_every_node_as_a_query_of_each_would(dim, speckle):
+    from phasetumour.grid.refinement import phase_rules
+    from phasetumour.grid.tree import build_tree
+
+    levels = Levels.from_sizes(2.0, 0.02 if dim == 2 else 0.06, 0.1, 0.5, dim=dim)
+    first = grid_for_shape(levels, lambda *c: 1.0 - np.sqrt(sum(x * x for x in c)), 0.15)
+    # a shifted ellipse, so that the band moves off the old fine cells
+    r = np.sqrt(((first.x - 0.2) / 1.2) ** 2 + sum(c ** 2 for c in first.centre[1:]))
+    phi = initial_phi(0.8 - r, EPS)
+    if speckle:  # interior cells of every level, the coarse ones' centres on node sides
+        phi[np.random.default_rng(5).random(first.n_cells) < 0.05] = 1.0
+        assert np.unique(first.level[phi >= 1.0]).size >= 3
+    logs = []
+    for make in (phase_rules, reference_phase_rules):
+        rules, log = make(levels, first, phi, 0.04), {}
+
+        def recorded(centre, h, level, rules=rules, log=log):
+            split = rules(centre, h, level)
+            log[level] = (np.column_stack(centre).copy(), split.copy())
+            return split
+        tree = build_tree(levels.box, levels.coarse, levels.fine, recorded, dim)
+        logs.append((tree, log))
+    (tree, log), (ref_tree, ref_log) = logs
+    assert np.array_equal(tree.level, ref_tree.level)
+    assert np.array_equal(tree.morton, ref_tree.morton)
+    assert log.keys() == ref_log.keys() and len(log) >= 3
+    for level in log:
+        assert np.array_equal(log[level][0], ref_log[level][0])
+        assert np.array_equal(log[level][1], ref_log[level][1])
+
+
+def test_transfer_overlaps_are_those_of_a_sorted_union_and_two_searches(grids):
+    from phasetumour.grid.morton import sorted_union
+
+    first, second = grids
+    for old, new in ((first, second), (second, first), (first, first)):
+        move = Transfer(old, new)
+        cuts = sorted_union(old.morton, new.morton)
+        length = np.diff(np.append(cuts, 1 << (2 * old.max_level))).astype(float)
+        src = np.searchsorted(old.morton, cuts, side="right") - 1
+        dst = np.searchsorted(new.morton, cuts, side="right") - 1
+        norm = np.bincount(dst, weights=length, minlength=new.n_cells)
+        for ours, theirs in ((move.length, length), (move.src, src), (move.dst, dst),
+                             (move.norm, norm)):
+            assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)

@@ -36,10 +36,10 @@ cell is active when one of its children is.
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 from ...core.jit import jit, unsigned
 from ...grid.colouring import greedy_colours, sweep_order
+from .patterns import coarse_pattern, renumbered
 
 
 @jit
@@ -121,13 +121,42 @@ class TreeHierarchy:
         return self.aggregate[self.cell_offset[level]:self.cell_offset[level + 1]]
 
 
-def _pack(level, position):
-    # (level, position) in one int64, ordered as the tuples are: 4 bits of level and
-    # 16 of each coordinate (positions stay below 2**15)
-    key = level
-    for p in position:
-        key = (key << 16) | p
-    return key
+@jit
+def _merge_families(level, position, size, aggregate, coarse_level, coarse_position):
+    """Number the aggregates of :func:`_coarsen` from the runs of cells with one parent
+    (``size`` cells of a level above 0 make a complete family); the number of coarse
+    cells, or -1 if no family is complete."""
+    n = level.size
+    nc = 0
+    merged = False
+    i = 0
+    while i < n:
+        j = i + 1
+        while j < n and level[j] == level[i]:
+            same = True
+            for p in position:
+                if p[j] >> 1 != p[i] >> 1:
+                    same = False
+            if not same:
+                break
+            j += 1
+        if j - i == size and level[i] > 0:
+            merged = True
+            for k in range(i, j):
+                aggregate[k] = nc
+            coarse_level[nc] = level[i] - 1
+            for a in range(len(position)):
+                coarse_position[a][nc] = position[a][i] >> 1
+            nc += 1
+        else:
+            for k in range(i, j):
+                aggregate[k] = nc
+                coarse_level[nc] = level[k]
+                for a in range(len(position)):
+                    coarse_position[a][nc] = position[a][k]
+                nc += 1
+        i = j
+    return nc if merged else -1
 
 
 def _coarsen(level, position, max_coarse):
@@ -139,44 +168,25 @@ def _coarsen(level, position, max_coarse):
     the deepest: the levels then held 1.7-1.8 times the fine cells, against 1.4 now, and
     CG needed 23-24 iterations from zero to 1e-8 on the merging and epsilon = 0.01
     systems, against 22 now.
+
+    The cells are in Morton order, so the 2^d cells of a complete family are one run
+    of equal parents; a family with a deeper cell is broken by it and runs short. A new
+    aggregate starts at every cell but the later members of a merged family; numbered
+    by their first cell, the coarse level is in Morton order too. (A kernel walks the
+    runs; ``tests/test_patterns.py`` holds the numpy version as the reference.)
     """
     n = level.size
     if n <= max_coarse or level.max() == 0:
         return None
-    # The cells are in Morton order, so the 2^d cells of a complete family are one run
-    # of equal parent keys; a family with a deeper cell is broken by it and runs short.
-    parent = _pack(level - 1, tuple(p >> 1 for p in position))
-    start = np.flatnonzero(np.concatenate(([True], parent[1:] != parent[:-1])))
-    length = np.diff(np.append(start, n))
-    family = np.repeat(length, length)
-    merge = (family == 1 << len(position)) & (level > 0)
-    if not merge.any():
+    position = tuple(np.ascontiguousarray(p, dtype=np.int64) for p in position)
+    aggregate = np.empty(n, dtype=np.int64)
+    coarse_level = np.empty(n, dtype=np.int64)
+    coarse_position = tuple(np.empty(n, dtype=np.int64) for _ in position)
+    nc = _merge_families(np.ascontiguousarray(level, dtype=np.int64), position,
+                         1 << len(position), aggregate, coarse_level, coarse_position)
+    if nc < 0:
         return None
-    # a new aggregate starts at every cell but the later members of a merged family;
-    # numbered by their first cell, the coarse level is in Morton order too
-    first = np.ones(n, dtype=bool)
-    first[1:] = ~(merge[1:] & (parent[1:] == parent[:-1]))
-    aggregate = np.cumsum(first) - 1
-    order = np.flatnonzero(first)
-    key_level = np.where(merge, level - 1, level)
-    return aggregate, key_level[order], tuple(np.where(merge, p >> 1, p)[order]
-                                              for p in position)
-
-
-def _renumbered(pattern, perm):
-    """The CSR pattern with cell ``r`` the old cell ``perm[r]``, columns sorted: its
-    ``indptr``, ``indices``, the old stored entry of every new one, and the new number
-    of every old cell."""
-    n = pattern.shape[0]
-    new = np.empty(n, dtype=np.int64)
-    new[perm] = np.arange(n)
-    # the entries carry their old positions through scipy's permutation (exact in floats)
-    numbered = sp.csr_matrix((np.arange(pattern.nnz, dtype=np.float64), pattern.indices,
-                              pattern.indptr), shape=pattern.shape)
-    permuted = numbered[perm][:, perm].tocsr()
-    permuted.sort_indices()
-    return (permuted.indptr.astype(np.int64), permuted.indices.astype(np.int64),
-            permuted.data.astype(np.int64), new)
+    return aggregate, coarse_level[:nc].copy(), tuple(p[:nc].copy() for p in coarse_position)
 
 
 def build_hierarchy(grid, max_coarse=64):
@@ -190,26 +200,25 @@ def build_hierarchy(grid, max_coarse=64):
     """
     st = grid.stencil
     n = grid.n_cells
-    pattern = sp.csr_matrix((np.ones(st.indices.size), st.indices, st.indptr), shape=(n, n))
+    # every level's pattern in its Morton numbering (ip, ix) and renumbered colour by
+    # colour (indptr, cols)
+    ip, ix = st.indptr, st.indices
     level, position = grid.level, grid.position
     perm, last = sweep_order(grid.colour)
-    indptr, cols, entry_permutation, _ = _renumbered(pattern, perm)
+    indptr, cols, entry_permutation, _, diag = renumbered(ip, ix, perm)
     permutation = perm
     sizes, indptrs, indices, aggregates, maps, lasts = [n], [indptr], [cols], [], [], [last]
+    diags = [diag]
     while True:
         coarse = _coarsen(level, position, max_coarse)
         if coarse is None:
             break
         aggregate, level, position = coarse
         nc = level.size
-        P = sp.csr_matrix((np.ones(aggregate.size), (np.arange(aggregate.size), aggregate)),
-                          shape=(aggregate.size, nc))
-        pattern_c = (P.T @ pattern @ P).tocsr()
-        pattern_c.sort_indices()
-        colour_c = greedy_colours(pattern_c.indptr.astype(np.int64),
-                                  pattern_c.indices.astype(np.int64))
+        ip_c, ix_c = coarse_pattern(ip, ix, aggregate, nc)  # of P^T A P
+        colour_c = greedy_colours(ip_c, ix_c)
         perm_c, last_c = sweep_order(colour_c)
-        indptr_c, cols_c, _, new_c = _renumbered(pattern_c, perm_c)
+        indptr_c, cols_c, _, new_c, diag_c = renumbered(ip_c, ix_c, perm_c)
         # the aggregates and the Galerkin map between the renumbered levels: fine entry
         # (r, c) is summed into coarse entry (agg[r], agg[c])
         agg = new_c[aggregate[perm]]
@@ -222,25 +231,24 @@ def build_hierarchy(grid, max_coarse=64):
         indptrs.append(indptr_c)
         indices.append(cols_c)
         lasts.append(last_c)
-        pattern, perm, indptr, cols = pattern_c, perm_c, indptr_c, cols_c
+        diags.append(diag_c)
+        ip, ix, perm, indptr, cols = ip_c, ix_c, perm_c, indptr_c, cols_c
     sizes = np.array(sizes, dtype=np.int64)
     nnz = np.array([ix.size for ix in indices], dtype=np.int64)
     empty = np.zeros(0, dtype=np.int64)
     nnz_offset = np.concatenate([[0], np.cumsum(nnz)]).astype(np.int64)
-    diagonal = np.concatenate([
-        offset + np.flatnonzero(ix == np.repeat(np.arange(ip.size - 1), np.diff(ip)))
-        for offset, ip, ix in zip(nnz_offset, indptrs, indices)])
-    assert diagonal.size == sizes.sum()  # one diagonal entry per row
+    # one diagonal entry per row (renumbered checks), in the entries of all levels
+    diagonal = np.concatenate([offset + d for offset, d in zip(nnz_offset, diags)])
     return TreeHierarchy(
         sizes=sizes,
         cell_offset=np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64),
         nnz_offset=nnz_offset,
-        indptr=np.concatenate(indptrs).astype(np.int64),
+        indptr=np.concatenate(indptrs),
         # 32-bit column indices: the cycle streams them, and they are half its traffic
         indices=np.concatenate(indices).astype(np.int32),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
         entry_map=np.concatenate(maps) if maps else empty,
         last_colour=np.array(lasts, dtype=np.int64),
-        permutation=permutation.astype(np.int64),
-        entry_permutation=entry_permutation.astype(np.int64),
-        diagonal=diagonal.astype(np.int64))
+        permutation=permutation.astype(np.int64, copy=False),
+        entry_permutation=entry_permutation,
+        diagonal=diagonal)
