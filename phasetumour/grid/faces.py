@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.jit import jit, unsigned
+from .csr import sort_row
 from .morton import morton_key
 
 
@@ -188,16 +189,7 @@ def _stencil(a, b, weight, indptr, indices, data, diag):
         indices[unsigned(q)] = r
         data[unsigned(q)] = 0.0
         start = indptr[r]
-        # sort the row: insertion, moving the weights along
-        for k in range(start + 1, indptr[r + 1]):
-            col, w = indices[unsigned(k)], data[unsigned(k)]
-            m = k
-            while m > start and indices[unsigned(m - 1)] > col:
-                indices[unsigned(m)] = indices[unsigned(m - 1)]
-                data[unsigned(m)] = data[unsigned(m - 1)]
-                m -= 1
-            indices[unsigned(m)] = col
-            data[unsigned(m)] = w
+        sort_row(indices, data, start, indptr[r + 1])
         for k in range(start, indptr[r + 1]):
             if indices[unsigned(k)] == r:
                 diag[r] = k

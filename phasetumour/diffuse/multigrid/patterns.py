@@ -10,6 +10,7 @@ every level once. Patterns have sorted columns per row and no duplicate entries.
 import numpy as np
 
 from ...core.jit import jit, unsigned
+from ...grid.csr import sort_row
 
 
 @jit
@@ -22,16 +23,10 @@ def _renumber(indptr, indices, perm, new, out_indptr, out_indices, out_entry, di
         old = perm[r]
         start = m
         for k in range(unsigned(indptr[old]), unsigned(indptr[old + 1])):
-            c = new[unsigned(indices[k])]
-            # insertion into the row's sorted columns: rows have a few entries
-            q = m
-            while q > start and out_indices[unsigned(q - 1)] > c:
-                out_indices[unsigned(q)] = out_indices[unsigned(q - 1)]
-                out_entry[unsigned(q)] = out_entry[unsigned(q - 1)]
-                q -= 1
-            out_indices[unsigned(q)] = c
-            out_entry[unsigned(q)] = k
+            out_indices[unsigned(m)] = new[unsigned(indices[k])]
+            out_entry[unsigned(m)] = k
             m += 1
+        sort_row(out_indices, out_entry, start, m)
         out_indptr[r + 1] = m
         diag[r] = -1
         for k in range(start, m):
