@@ -14,15 +14,15 @@ from .errors import SimulationError
 def require_finite(**fields):
     """Raise :class:`SimulationError` naming the first of ``fields`` (name=array) that
     holds a NaN or an Inf, with how many of its values do."""
-    for name, values in fields.items():
-        a = np.asarray(values)
-        # one summing pass over the common, finite case; a NaN or Inf makes the sum
-        # non-finite (finite values only overflow it beyond 1e308, then the count
-        # decides, so that overflow is no news to print)
-        with np.errstate(over="ignore", invalid="ignore"):
-            total = np.add.reduce(a, axis=None)
+    # one summing pass per field over the common, finite case; a NaN or Inf makes the
+    # sum non-finite (finite values only overflow it beyond 1e308, then the count
+    # decides, so that overflow is no news to print)
+    with np.errstate(over="ignore", invalid="ignore"):
+        totals = [np.add.reduce(np.asarray(values), axis=None) for values in fields.values()]
+    for (name, values), total in zip(fields.items(), totals):
         if np.isfinite(total):
             continue
+        a = np.asarray(values)
         nan, inf = int(np.isnan(a).sum()), int(np.isinf(a).sum())
         if nan or inf:
             raise SimulationError(f"{name} is not finite: {nan} NaN and {inf} Inf of "
