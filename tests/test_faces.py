@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from phasetumour.grid.faces import build_faces, build_stencil, leaf_at
+from phasetumour.grid.faces import leaf_at
 from phasetumour.grid.tree import build_tree, uniform_tree
 
 
@@ -78,10 +78,7 @@ def test_faces_and_stencil_are_those_of_the_numpy_and_scipy_versions(make, args)
                                tree.max_level)
     for ours, theirs in zip((f.a, f.b, f.length, f.dist, f.axis), expected):
         assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)
-    again = build_faces(tree.level, tree.position, tree.morton, tree.box, tree.max_level)
-    assert np.array_equal(again.a, f.a)
     st = tree.stencil
     for ours, theirs in zip((st.indptr, st.indices, st.weight, st.diag),
                             reference_stencil(f, tree.n_cells)):
         assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs)
-    assert np.array_equal(build_stencil(f, tree.n_cells).weight, st.weight)

@@ -96,17 +96,22 @@ def test_diffuse_measures_match_the_reference(setting):
 
 @pytest.mark.parametrize("coupling", ["paper", "consistent"])
 def test_curvature_extension_matches_reference(setting, coupling):
-    """The stepper's extension (the step's own forcing, one compiled pass) against the
-    numpy expression, and against a solver that has to recompute the forcing."""
+    """The extension in one compiled pass against the numpy expression, with the step's
+    own forcing passed (the stepper's way) and with it computed again; a pressure
+    changed in place after the step is seen when the forcing is not passed."""
     grid, phi, kappa = setting
     u = 2.0 * np.sin(3 * grid.x) - 1.0
     solver = AllenCahn(EPS, b=0.5, alpha=0.5, dt=5e-3, coupling=coupling)
     new = solver.step(grid, phi, u)
-    got = solver.curvature(new, phi, u, kappa)
     forcing = COUPLINGS[coupling].forcing(u, phi, 0.5)
     expected = curvature_extension(new, phi, forcing, kappa, EPS, 5e-3, 0.5)
     band = np.abs(new) < 1
     assert band.any() and not band.all()
-    assert np.array_equal(got, expected)
-    assert np.array_equal(AllenCahn(EPS, b=0.5, alpha=0.5, dt=5e-3, coupling=coupling)
-                          .curvature(new, phi, u, kappa), expected)
+    assert np.array_equal(solver.last_forcing, forcing)
+    assert np.array_equal(solver.curvature(new, phi, u, kappa,
+                                           forcing=solver.last_forcing), expected)
+    assert np.array_equal(solver.curvature(new, phi, u, kappa), expected)
+    u *= 3.0
+    tripled = curvature_extension(new, phi, 3.0 * forcing, kappa, EPS, 5e-3, 0.5)
+    assert np.allclose(solver.curvature(new, phi, u, kappa), tripled, rtol=1e-12)
+    assert not np.allclose(tripled, expected)

@@ -99,6 +99,13 @@ def test_paper_reuses_a_finished_identical_run(tmp_path, capsys):
     stamp = run_file.stat().st_mtime_ns
     assert main(argv + ["--rerun"]) == 0
     assert run_file.stat().st_mtime_ns != stamp
+    # a file of another version of the package is run again: the defaults of the keys
+    # its text leaves out may have changed
+    with h5py.File(run_file, "r+") as f:
+        f.attrs["version"] = "0.0.0"
+    stamp = run_file.stat().st_mtime_ns
+    assert main(argv) == 0
+    assert run_file.stat().st_mtime_ns != stamp
 
 
 def test_paper_estimate_times_the_first_steps_and_writes_no_run(tmp_path, capsys):

@@ -1,6 +1,7 @@
 """Whether a run file already holds a finished run of a scenario, so that ``paper`` and
 ``sweep`` reuse it instead of running it again."""
 
+from .. import __version__
 from ..scenario import simulation_text
 
 __all__ = ["file_state", "finished"]
@@ -8,7 +9,8 @@ __all__ = ["file_state", "finished"]
 
 def file_state(path, scenario):
     """What a run file says of itself: ``(steps, wall seconds, how it ended or None,
-    last t, whether it has ``scenario``'s settings)``.
+    last t, whether it has ``scenario``'s settings)``. A file written by another version
+    of the package does not have them: the defaults of keys the text leaves out may differ.
 
     Raises OSError, KeyError, IndexError or ValueError (a scenario that is not TOML) for a
     file that is not a readable run file.
@@ -18,7 +20,8 @@ def file_state(path, scenario):
     with h5py.File(path, "r") as f:
         t = f["history/t"]
         ended = str(f.attrs["ended"]) if "ended" in f.attrs else None
-        same = simulation_text(str(f.attrs.get("scenario"))) == simulation_text(scenario.text)
+        same = (str(f.attrs.get("version", "")) == __version__
+                and simulation_text(str(f.attrs.get("scenario"))) == simulation_text(scenario.text))
         return t.shape[0] - 1, float(f.attrs.get("wall_seconds", 0.0)), ended, float(t[-1]), same
 
 

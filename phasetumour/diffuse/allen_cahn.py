@@ -90,7 +90,7 @@ class AllenCahn:
         self.last_sweeps, self.last_residual = 0, 0.0
         self.max_rounds = 50
         self._previous = None
-        self._forcing = None  # (phi_old, u, forcing) of the last step
+        self.last_forcing = None  # the forcing of the last step, for its curvature
         self._diagonal_of, self._diagonal_dt = None, None
 
     def relaxation(self, h, dt=None, dim=2):
@@ -148,10 +148,9 @@ class AllenCahn:
         dt = self.dt if dt is None else float(dt)
         if dt != self.dt:
             check_time_step(dt, self.epsilon, self.b)
-        given = phi_old
         phi_old = np.ascontiguousarray(phi_old, dtype=np.float64)
         forcing = self.forcing(u, phi_old)
-        self._forcing = (given, u, forcing)
+        self.last_forcing = forcing
         source = grid.area * (self.epsilon / dt * phi_old + forcing)
         inverse = self._inverse_diagonal(grid, dt)
         diffusion = self.b * self.epsilon
@@ -220,7 +219,7 @@ class AllenCahn:
         _, before, dt_before = self._previous
         return np.clip(phi_old + dt / dt_before * (phi_old - before), -1.0, 1.0)
 
-    def curvature(self, phi, phi_old, u, kappa, dt=None):
+    def curvature(self, phi, phi_old, u, kappa, dt=None, forcing=None):
         r"""Curvature extension (``curv_ext``) on the new interface, ``kappa`` elsewhere:
 
         .. math::
@@ -229,13 +228,13 @@ class AllenCahn:
             \quad\text{where } |\varphi^{n+1}| < 1,
 
         with :math:`f` the forcing of the step, so that :math:`b\tilde\kappa` is exactly
-        the step's :math:`b(\varepsilon\Delta_h\varphi + \varphi/\varepsilon)`.
+        the step's :math:`b(\varepsilon\Delta_h\varphi + \varphi/\varepsilon)`. ``forcing``
+        is that step's (:attr:`last_forcing`, which the stepper passes) or, when omitted,
+        computed again from ``u`` and ``phi_old``.
         """
         dt = self.dt if dt is None else dt
-        # the step's forcing when it is this step's (the stepper's case)
-        step = self._forcing
-        forcing = step[2] if step is not None and step[0] is phi_old and step[1] is u \
-            else self.forcing(u, phi_old)
+        if forcing is None:
+            forcing = self.forcing(u, np.ascontiguousarray(phi_old, dtype=np.float64))
         out = np.empty(phi.size)
         curvature_extension(phi, phi_old, forcing, kappa, self.epsilon / dt, self.b, out)
         return out

@@ -21,7 +21,8 @@ a fraction ``step_tol`` of what one first-order step of the velocity
 :math:`V = u/\alpha` changes anyway. The first solve on a new grid starts from the
 pressure carried over from the old one and stops at the same residual as the solves
 before it: ``step_tol`` times their last warm start's (relative to the right-hand
-side). Only the very first solve, from zero, goes to ``tol``.
+side). A solve with nothing to go by, the first of a run (or a new grid before any
+warm solve), goes to ``tol``.
 Measured on three radial scenarios to t = 0.5 (radial-a1-b0.1, its consistent twin and
 radial-a1-g0.1): ``step_tol = 0.1`` moved the relative radius error by at most 6e-7
 against solving every step to 1e-8, with 3.1 CG iterations a step instead of 10 to 12;

@@ -39,7 +39,8 @@ class PhaseFieldConfig:
     buffer : float
         Width of the band of fine cells added around ``|phi| < 1``.
     pressure_tol : float
-        Relative residual of the first pressure solve on a grid, and the floor of all.
+        Relative residual of a pressure solve with no earlier one to go by (the first of
+        a run), and the floor of all.
     pressure_step_tol : float
         Fraction of its warm start's residual a later pressure solve leaves
         (:mod:`phasetumour.diffuse.pressure`); 0 solves every step to ``pressure_tol``.

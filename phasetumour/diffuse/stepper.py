@@ -130,7 +130,8 @@ class PhaseFieldStepper:
         phi = self.allen_cahn.step(state.grid, state.phi, state.u, dt)
         kappa = state.kappa_tilde
         if self.model.beta > 0:
-            kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa_tilde, dt)
+            kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa_tilde, dt,
+                                              forcing=self.allen_cahn.last_forcing)
         self.timings["allen_cahn"] += time.perf_counter() - start
         require_finite(phi=phi, kappa=kappa)  # before the regrid and the pressure meet it
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps

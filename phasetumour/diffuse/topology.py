@@ -58,7 +58,8 @@ def _gray(a, b, d, f):
 @jit
 def euler_blocks(indptr, indices, level, i, j, phi, finest):
     """Gray's sum :math:`n_1 - n_3 + 2n_d` over the mixed 2x2 blocks of the finest
-    lattice; ``NOT_FINEST`` if a mixed block reaches a coarser leaf or the box's edge.
+    lattice; ``NOT_FINEST`` if a tissue pixel next to the outside lacks one of its eight
+    neighbours on the finest lattice (a coarser leaf there, or the box's edge).
 
     A mixed block holds a face between a tissue pixel and one outside, so it is one of
     the four blocks around a tissue pixel with a face neighbour outside: those are the

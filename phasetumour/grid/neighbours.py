@@ -20,7 +20,7 @@ def dilate(indptr, indices, mask, out):
 
 def with_neighbours(stencil, mask, layers=1):
     """``mask`` and every cell at most ``layers`` faces away from it."""
-    out = np.ascontiguousarray(mask, dtype=np.bool_)
+    out = np.array(mask, dtype=np.bool_)  # a new array even for no layers
     for _ in range(layers):
         grown = np.empty(out.size, dtype=np.bool_)
         dilate(stencil.indptr, stencil.indices, out, grown)

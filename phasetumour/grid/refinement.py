@@ -189,6 +189,10 @@ def grid_from_cells(levels, centre, h):
     return grid
 
 
+#: Most dilation passes :func:`fine_margin` makes to find the leaves it measures.
+MAX_HOPS = 16
+
+
 def fine_margin(grid, levels, reach=np.inf):
     r"""Per leaf, distance from its centre to the nearest coarser-than-fine leaf's centre
     less that leaf's half-size.
@@ -208,9 +212,9 @@ def fine_margin(grid, levels, reach=np.inf):
         return margin
     margin[~fine] = 0.0
     measured = fine
-    if np.isfinite(reach):
-        hops = int(np.ceil(np.sqrt(grid.dim) * reach / levels.h_fine)) + 1
-        measured = fine & with_neighbours(grid.stencil, ~fine, hops)
+    hops = np.ceil(np.sqrt(grid.dim) * reach / levels.h_fine) + 1
+    if hops <= MAX_HOPS:  # else a dilation pass per hop costs more than it spares
+        measured = fine & with_neighbours(grid.stencil, ~fine, int(hops))
     coarse_h = grid.h[~fine]
     tree = cKDTree(np.column_stack([c[~fine] for c in grid.centre]))
     dist, idx = tree.query(np.column_stack([c[measured] for c in grid.centre]),
