@@ -108,41 +108,7 @@ def radial_radius(t, R0: float, model: Model):
         :math:`R(t)`, same shape as `t`. When :math:`\gamma > 0` the circle can shrink to
         a point in finite time; the radius is ``nan`` from then on.
     """
-    t_arr = np.asarray(t, dtype=float)
-    if np.any(t_arr < 0):
-        raise ValueError("radial_radius needs t >= 0")
-    if not R0 > 0:
-        raise ValueError(f"R0 must be positive, got {R0}")
-    Q, gamma = model.Q, model.gamma
-
-    if gamma == 0.0:
-        R = 2.0 * Q + (R0 - 2.0 * Q) * np.exp(-0.5 * t_arr)
-        return R if R.ndim else float(R)
-
-    # Integrate w = R^2 rather than R: w' = 2QR - w - 2 gamma stays finite as R -> 0,
-    # where R' ~ -gamma/R blows up, so the extinction time is caught cleanly by an event.
-    def rhs(_, w):
-        return 2.0 * Q * np.sqrt(np.maximum(w, 0.0)) - w - 2.0 * gamma
-
-    def extinct(_, w):
-        return w[0]
-
-    extinct.terminal = True
-    extinct.direction = -1
-
-    t_end = float(t_arr.max(initial=0.0))
-    R = np.full(t_arr.shape, np.nan)
-    if t_end == 0.0:
-        R[...] = R0
-        return R if R.ndim else float(R)
-    sol = solve_ivp(rhs, (0.0, t_end), [R0 * R0], rtol=1e-10, atol=1e-12,
-                    dense_output=True, events=extinct)
-    alive = t_arr <= sol.t[-1]
-    if sol.status == 1:  # extinction event fired: the circle is gone at t_ext itself
-        alive &= t_arr < sol.t[-1]
-    if np.any(alive):
-        R[alive] = np.sqrt(np.maximum(sol.sol(t_arr[alive])[0], 0.0))
-    return R if R.ndim else float(R)
+    return _ball_radius(t, R0, model, 2, "radial_radius")
 
 
 def sphere_radius(t, R0: float, model: Model):
@@ -170,18 +136,28 @@ def sphere_radius(t, R0: float, model: Model):
     float or ndarray
         :math:`R(t)`, same shape as `t`; ``nan`` once the sphere has vanished.
     """
+    return _ball_radius(t, R0, model, 3, "sphere_radius")
+
+
+def _ball_radius(t, R0, model, d, name):
+    r"""The radius of a disc (``d = 2``) or ball (``d = 3``) of tissue:
+    :math:`R' = Q - R/d - (d - 1)\gamma/R`, closed form :math:`dQ + (R_0 - dQ)e^{-t/d}` at
+    :math:`\gamma = 0`, else integrated as :math:`w = R^2`,
+    :math:`w' = 2QR - 2w/d - 2(d - 1)\gamma`, which stays finite as :math:`R \to 0` (where
+    :math:`R' \sim -\gamma/R` blows up), so the extinction is caught by an event. ``name``
+    names the public function in the messages."""
     t_arr = np.asarray(t, dtype=float)
     if np.any(t_arr < 0):
-        raise ValueError("sphere_radius needs t >= 0")
+        raise ValueError(f"{name} needs t >= 0")
     if not R0 > 0:
         raise ValueError(f"R0 must be positive, got {R0}")
     Q, gamma = model.Q, model.gamma
     if gamma == 0.0:
-        R = 3.0 * Q + (R0 - 3.0 * Q) * np.exp(-t_arr / 3.0)
+        R = d * Q + (R0 - d * Q) * np.exp(-t_arr / d)
         return R if R.ndim else float(R)
 
     def rhs(_, w):
-        return 2.0 * Q * np.sqrt(np.maximum(w, 0.0)) - 2.0 * w / 3.0 - 4.0 * gamma
+        return 2.0 * Q * np.sqrt(np.maximum(w, 0.0)) - 2.0 * w / d - 2.0 * (d - 1) * gamma
 
     def extinct(_, w):
         return w[0]
@@ -195,6 +171,7 @@ def sphere_radius(t, R0: float, model: Model):
         return R if R.ndim else float(R)
     sol = solve_ivp(rhs, (0.0, t_end), [R0 * R0], rtol=1e-10, atol=1e-12,
                     dense_output=True, events=extinct)
+    # an extinction event fired: the tissue is gone at t_ext itself
     alive = t_arr < sol.t[-1] if sol.status == 1 else t_arr <= sol.t[-1]
     if np.any(alive):
         R[alive] = np.sqrt(np.maximum(sol.sol(t_arr[alive])[0], 0.0))
