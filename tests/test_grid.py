@@ -151,10 +151,15 @@ def test_greedy_colouring_separates_face_neighbours():
     off = rows != st.indices
     assert np.all(grid.colour[rows[off]] != grid.colour[st.indices[off]])
     assert grid.colour.max() <= 3
-    order, last = sweep_order(grid.colour)
+    order, starts = sweep_order(grid.colour)
+    last = starts[-2]
     assert np.array_equal(np.sort(order), np.arange(grid.n_cells))
     swept = grid.colour[order]
     assert np.count_nonzero(np.diff(swept)) == np.unique(swept).size - 1  # classes contiguous
+    # each class is one run between two starts
+    assert starts[0] == 0 and starts[-1] == grid.n_cells
+    for a, b in zip(starts[:-1], starts[1:]):
+        assert b > a and np.all(swept[a:b] == swept[a])
     # the last class is the largest
     assert np.all(swept[last:] == swept[-1]) and swept[last - 1] != swept[-1]
     assert grid.n_cells - last == np.bincount(grid.colour).max()

@@ -1,11 +1,13 @@
 """The quadtree multigrid: Galerkin levels, the compiled V-cycle against pyamg's on the
 same levels, and CG iterations that do not grow as the grid is refined."""
 
+import numba
 import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
+from phasetumour.core.parallel import BLOCK, PARALLEL_MIN, dot, threads
 from phasetumour.diffuse.multigrid import Multigrid, as_pyamg
 from phasetumour.diffuse.phasefield import initial_phi
 from phasetumour.diffuse.pressure import PressureSolver
@@ -131,3 +133,30 @@ def test_a_lagged_coarse_refresh_keeps_an_spd_cycle_and_cg_converges():
     # the lag costs iterations (measured 25 against 18 for this shift of over half a
     # cell, far more than a time step moves the front): a regression guard
     assert iterations <= 2 * full
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="one core: nothing to share")
+def test_the_cycle_and_cg_are_the_same_to_the_bit_on_one_thread_and_two():
+    """Above PARALLEL_MIN cells the sweeps run colour by colour on all threads, the
+    Galerkin sums coarse row by coarse row and the inner products by fixed blocks: none
+    of it may depend on the number of threads."""
+    grid, solver, A, b = pressure_problem(0.02)
+    mg = solver.multigrid
+    h = mg.hierarchy
+    assert np.diff(h.colour_start[h.colour_ptr[0]:h.colour_ptr[1]]).max() >= PARALLEL_MIN
+    assert h.sizes[1] >= PARALLEL_MIN and grid.n_cells >= 4 * BLOCK
+    results = []
+    for count in (1, 2):
+        with threads(count):
+            mg.refresh(A.data)
+            levels = mg.data.copy(), mg.active.copy(), mg.inverse.copy()
+            cycle = mg.vcycle(b)
+            u = np.zeros(grid.n_cells)
+            iterations, residual, _ = mg.cg(b, u, 1e-10, 0.0, 200)
+            results.append((levels, cycle, u, iterations, residual, dot(b, u, b.size)))
+    (levels1, *rest1), (levels2, *rest2) = results
+    for one, two in zip(levels1 + tuple(rest1[:2]), levels2 + tuple(rest2[:2])):
+        assert np.array_equal(one, two)
+    assert rest1[2:] == rest2[2:] and rest1[3] <= 1e-10
+    # and the blocks add up to the sum: dot against numpy's to rounding
+    assert abs(dot(b, u, b.size) - b @ u) <= 1e-12 * abs(b) @ abs(u)

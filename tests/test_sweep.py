@@ -407,3 +407,14 @@ def test_a_dask_cluster_gives_the_same_table(local, tmp_path):
     for out in ("dask", "sent"):
         assert _numbers(read_table(tmp_path / out / "results.csv")) == _numbers(rows)
         assert sorted(p.name for p in (tmp_path / out / "runs").iterdir()) == written
+
+
+def test_the_pool_forks_only_before_numba_starts_its_threads():
+    """GNU OpenMP stops a forked child that uses the threads its parent started; once
+    the kernels have run on threads here, the workers come from a fork server."""
+    from phasetumour.core.parallel import pool_started, set_threads
+    from phasetumour.sweep.pool import _context
+
+    set_threads(1)  # starts numba's threads, as any parallel kernel would
+    assert pool_started()
+    assert _context().get_start_method() in ("forkserver", "spawn")

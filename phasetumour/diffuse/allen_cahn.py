@@ -21,7 +21,7 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 import numpy as np
 
 from ..core.errors import SimulationError
-from ..grid.colouring import in_order
+from ..grid.colouring import colour_runs, in_order
 from ..grid.neighbours import with_neighbours
 from .couplings import coupling as get_coupling
 from .kernels import (allen_cahn_inverse_diagonal, complementarity, curvature_extension,
@@ -165,7 +165,8 @@ class AllenCahn:
             done, change = projected_sor_rows(st.indptr, st.indices, st.weight, source,
                                               inverse, diffusion, omega,
                                               SWEEP_STOP * self.tol,
-                                              self.maxiter - sweeps, rows, phi)
+                                              self.maxiter - sweeps, rows,
+                                              colour_runs(rows, grid.colour), phi)
             sweeps += done
             largest = complementarity(st.indptr, st.indices, st.weight, source, inverse,
                                       diffusion, phi, residual)

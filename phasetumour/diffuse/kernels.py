@@ -5,11 +5,13 @@ the two agree. Kernels work in place and take no Python objects, so numba caches
 """
 
 import numpy as np
+from numba import prange
 
 from ..core.jit import jit, unsigned
+from ..core.parallel import BLOCK, PARALLEL_MIN, n_blocks, twin
 
 
-@jit
+@jit(parallel=True)
 def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
                       epsilon, data, rhs):
     r"""Fill the diffuse-domain Robin matrix and right-hand side (``equation_phase_FEM_u``).
@@ -25,11 +27,12 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alp
     per cell by the coupling (:mod:`phasetumour.diffuse.couplings`). A row that is
     identically zero (the
     cell and all its neighbours have :math:`\varphi = -1`) becomes the identity with a
-    zero right-hand side, so the pattern never changes and the matrix stays SPD.
+    zero right-hand side, so the pattern never changes and the matrix stays SPD. Rows
+    are filled on all threads.
     """
     n = indptr.size - 1
     c_delta = 2.0 / (np.pi * epsilon)
-    for i in range(n):
+    for i in prange(n):
         zi = 0.5 * (1.0 + phi[i])
         total = 0.0
         for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
@@ -61,9 +64,46 @@ def allen_cahn_inverse_diagonal(indptr, weight, area, mass, diffusion, out):
         out[i] = 1.0 / total
 
 
+def _relax_rows(indptr, indices, weight, source, inverse, diffusion, omega, rows, start,
+                stop, phi, partial):
+    # one colour's rows, rows[start:stop], block by block; each block's largest change
+    for blk in prange(partial.size):
+        change = 0.0
+        for r in range(unsigned(start + blk * BLOCK), unsigned(min(stop, start + (blk + 1) * BLOCK))):
+            i = unsigned(rows[r])
+            s = source[i]
+            for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+                s += diffusion * weight[k] * phi[unsigned(indices[k])]
+            old = phi[i]
+            new = old + omega * (s * inverse[i] - old)
+            new = min(1.0, max(-1.0, new))
+            change = max(change, abs(new - old))
+            phi[i] = new
+        partial[blk] = change
+
+
+def _complementarity(indptr, indices, weight, source, inverse, diffusion, phi, residual,
+                     partial):
+    n = indptr.size - 1
+    for blk in prange(partial.size):
+        largest = 0.0
+        for i in range(unsigned(blk * BLOCK), unsigned(min(n, (blk + 1) * BLOCK))):
+            s = source[i]
+            for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+                s += diffusion * weight[k] * phi[unsigned(indices[k])]
+            rho = abs(min(1.0, max(-1.0, s * inverse[i])) - phi[i])
+            residual[i] = rho
+            largest = max(largest, rho)
+        partial[blk] = largest
+
+
+_relax_rows_serial, _relax_rows_parallel = twin(_relax_rows)
+_complementarity_serial, _complementarity_parallel = twin(_complementarity)
+
+
 @jit
 def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omega, tol,
-                       maxiter, rows, phi):
+                       maxiter, rows, starts, phi):
     r"""Projected SOR for the double-obstacle Allen-Cahn VI (``equation_phase_FEM_v``).
 
     Solves, with :math:`K` the finite-volume stiffness (:math:`-|C|\Delta_h`),
@@ -74,7 +114,11 @@ def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omeg
         \quad\text{subject to } |\varphi| \le 1,
 
     in the complementarity sense, sweeping only the cells ``rows`` in their order (the
-    others held fixed), ``phi`` (the initial guess) updated in place. ``source`` is the
+    others held fixed), ``phi`` (the initial guess) updated in place. ``rows`` holds the
+    cells colour by colour, colour ``c`` from ``starts[c]`` to ``starts[c + 1]``
+    (:func:`phasetumour.grid.colouring.colour_runs`): the cells of a colour do not
+    depend on each other, so a colour of :data:`~phasetumour.core.parallel.PARALLEL_MIN`
+    cells or more is swept on all threads, with the same result. ``source`` is the
     right-hand side, ``inverse`` the reciprocal of the matrix diagonal
     (:func:`allen_cahn_inverse_diagonal`) and
     ``diffusion`` :math:`= b\varepsilon`; the stencil weights vanish on the diagonal, so a
@@ -86,16 +130,17 @@ def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omeg
     sweeps = 0
     for sweep in range(maxiter):
         change = 0.0
-        for r in range(rows.size):
-            i = unsigned(rows[r])
-            s = source[i]
-            for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
-                s += diffusion * weight[k] * phi[unsigned(indices[k])]
-            old = phi[i]
-            new = old + omega * (s * inverse[i] - old)
-            new = min(1.0, max(-1.0, new))
-            change = max(change, abs(new - old))
-            phi[i] = new
+        for c in range(starts.size - 1):
+            start, stop = starts[c], starts[c + 1]
+            partial = np.empty(n_blocks(stop - start))
+            if stop - start >= PARALLEL_MIN:
+                _relax_rows_parallel(indptr, indices, weight, source, inverse, diffusion,
+                                     omega, rows, start, stop, phi, partial)
+            else:
+                _relax_rows_serial(indptr, indices, weight, source, inverse, diffusion,
+                                   omega, rows, start, stop, phi, partial)
+            for blk in range(partial.size):
+                change = max(change, partial[blk])
         sweeps = sweep + 1
         if change < tol:
             break
@@ -115,23 +160,26 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
     holds :math:`1/a_{ii}`). Fills
     ``residual`` and returns its largest value.
     """
+    n = indptr.size - 1
+    partial = np.empty(n_blocks(n))
+    if n >= PARALLEL_MIN:
+        _complementarity_parallel(indptr, indices, weight, source, inverse, diffusion, phi,
+                                  residual, partial)
+    else:
+        _complementarity_serial(indptr, indices, weight, source, inverse, diffusion, phi,
+                                residual, partial)
     largest = 0.0
-    for i in range(indptr.size - 1):
-        s = source[i]
-        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
-            s += diffusion * weight[k] * phi[unsigned(indices[k])]
-        rho = abs(min(1.0, max(-1.0, s * inverse[i])) - phi[i])
-        residual[i] = rho
-        largest = max(largest, rho)
+    for blk in range(partial.size):
+        largest = max(largest, partial[blk])
     return largest
 
 
-@jit
+@jit(parallel=True)
 def curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
     r"""``out``: :math:`(\mathrm{rate}(\varphi - \varphi^n) - f)/b` where
     :math:`|\varphi| < 1`, ``kappa`` elsewhere (reference:
     :func:`phasetumour.diffuse.operators.curvature_extension`)."""
-    for i in range(phi.size):
+    for i in prange(phi.size):
         if abs(phi[i]) < 1.0:
             out[i] = (rate * (phi[i] - phi_old[i]) - forcing[i]) / b
         else:

@@ -43,15 +43,17 @@ def small_keys(key):
 def sweep_order(colour):
     """Cells colour by colour, the largest class last (its residual is the one a
     forward sweep from zero leaves exactly zero), each class in its given order; and
-    where the last class starts."""
+    where each class starts in that order, with the number of cells at the end (the
+    last class starts at ``starts[-2]``)."""
     if colour.size == 0:
-        return np.zeros(0, dtype=np.int64), 0
+        return np.zeros(0, dtype=np.int64), np.zeros(1, dtype=np.int64)
     counts = np.bincount(colour)
     rank = np.empty(counts.size, dtype=np.int64)
     rank[np.argsort(counts, kind="stable")] = np.arange(counts.size)
     key = rank[colour]
     order = np.argsort(small_keys(key), kind="stable").astype(np.int64)
-    return order, int(colour.size - counts.max())
+    starts = np.concatenate([[0], np.cumsum(np.sort(counts))]).astype(np.int64)
+    return order, starts
 
 
 @jit
@@ -70,3 +72,21 @@ def in_order(order, mask):
             out[count] = c
             count += 1
     return out
+
+
+@jit
+def colour_runs(cells, colour):
+    """Where each run of one colour starts in ``cells`` (sorted by colour, as
+    :func:`in_order` gives them), with ``cells.size`` at the end."""
+    count = 0
+    for r in range(cells.size):
+        if r == 0 or colour[cells[r]] != colour[cells[r - 1]]:
+            count += 1
+    starts = np.empty(count + 1, dtype=np.int64)
+    count = 0
+    for r in range(cells.size):
+        if r == 0 or colour[cells[r]] != colour[cells[r - 1]]:
+            starts[count] = r
+            count += 1
+    starts[count] = cells.size
+    return starts

@@ -7,8 +7,8 @@ runs as they finish. No scheduling of our own: ``concurrent.futures`` or
 ``dask.distributed`` decides which worker takes which run.
 """
 
+import dataclasses
 import multiprocessing
-import os
 import threading
 import uuid
 from concurrent.futures import ProcessPoolExecutor
@@ -17,6 +17,7 @@ from concurrent.futures import as_completed as futures_completed
 from tqdm import tqdm
 
 from ..core.errors import UserError
+from ..core.parallel import available_cores, pool_started
 from .task import failed_row, run_task
 
 __all__ = ["run_local", "connect", "run_dask", "default_workers"]
@@ -24,10 +25,7 @@ __all__ = ["run_local", "connect", "run_dask", "default_workers"]
 
 def default_workers():
     """One worker per core this process may use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
+    return available_cores()
 
 
 def _collect(tasks, futures, completed, progress):
@@ -49,10 +47,12 @@ def _collect(tasks, futures, completed, progress):
 def _context():
     """How the pool starts its workers. A fork starts one in a fraction of a second, but
     only a process of one thread may fork safely (a lock another thread holds stays
-    held in the child); otherwise a fork server, started clean once with the solvers
-    imported, forks the workers (spawn would import numba and the solvers in each)."""
+    held in the child), and only before numba has started its threads (GNU OpenMP
+    stops a forked child that uses them); otherwise a fork server, started clean once
+    with the solvers imported, forks the workers (spawn would import numba and the
+    solvers in each)."""
     methods = multiprocessing.get_all_start_methods()
-    if "fork" in methods and threading.active_count() == 1:
+    if "fork" in methods and threading.active_count() == 1 and not pool_started():
         return multiprocessing.get_context("fork")
     if "forkserver" in methods:
         context = multiprocessing.get_context("forkserver")
@@ -63,10 +63,11 @@ def _context():
 
 def run_local(tasks, workers=None, progress=True):
     """Run ``tasks`` on a ``ProcessPoolExecutor`` of ``workers`` processes (default:
-    one per core)."""
-    workers = workers or default_workers()
-    with ProcessPoolExecutor(max_workers=min(workers, max(len(tasks), 1)),
-                             mp_context=_context()) as pool:
+    one per core), the cores shared out among them for the compiled kernels' threads."""
+    workers = min(workers or default_workers(), max(len(tasks), 1))
+    threads = max(1, available_cores() // workers)
+    tasks = [dataclasses.replace(task, threads=threads) for task in tasks]
+    with ProcessPoolExecutor(max_workers=workers, mp_context=_context()) as pool:
         futures = [pool.submit(run_task, task) for task in tasks]
         try:
             return _collect(tasks, futures, futures_completed, progress)
@@ -97,7 +98,8 @@ def connect(address):
 
 def run_dask(tasks, client, progress=True):
     """Run ``tasks`` on the Dask cluster of ``client`` (:func:`connect`); its workers
-    must import phasetumour and reach the tasks' paths."""
+    must import phasetumour and reach the tasks' paths. Each run's kernels use one
+    thread (``Task.threads``): the cluster's parallelism is its runs."""
     from dask.distributed import as_completed
 
     token = uuid.uuid4().hex[:8]

@@ -21,14 +21,17 @@ __all__ = ["Task", "run_task", "reused_row", "failed_row", "store_shipped"]
 @dataclass(frozen=True)
 class Task:
     """What a worker needs to make one run: its name, its scenario's TOML text (as
-    validated by the client), the absolute path of its run file, and whether a finished
-    identical file there may be reused."""
+    validated by the client), the absolute path of its run file, whether a finished
+    identical file there may be reused, and how many threads its kernels may use
+    (:func:`phasetumour.core.parallel.set_threads`; the runs of a sweep share the
+    cores)."""
 
     name: str
     text: str
     path: str
     reuse: bool = True
     ship: bool = False
+    threads: int = 1
 
 
 def failed_row(task, reason):
@@ -57,6 +60,9 @@ def run_task(task):
 
     Nothing raises: a run that fails is a row that says why, so it cannot stop the others.
     """
+    from ..core.parallel import set_threads
+
+    set_threads(task.threads)
     if task.ship:
         folder = tempfile.mkdtemp(prefix="phasetumour-")
         try:

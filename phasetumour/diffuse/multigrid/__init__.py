@@ -9,7 +9,7 @@ against.
 import numpy as np
 
 from ...core.errors import SimulationError
-from . import kernels
+from . import kernels, krylov
 from .hierarchy import TreeHierarchy, build_hierarchy
 from .reference import as_pyamg
 
@@ -57,8 +57,9 @@ class Multigrid:
         h = self.hierarchy
         coarse = coarse or self.coarse_inverse is None  # nothing to lag behind yet
         kernels.gather(fine_values, h.entry_permutation, self.data[:h.nnz_offset[1]])
-        kernels.galerkin(*self.pattern, h.entry_map, h.diagonal, self.data, self.active,
-                         coarse)
+        kernels.galerkin(h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices,
+                         h.child_ptr, h.children, h.entry_map, h.diagonal, self.data,
+                         self.active, coarse)
         kernels.inverse_diagonal(h.diagonal, self.data, self.inverse,
                                  h.cell_offset[-1] if coarse else h.sizes[0])
         if not coarse:
@@ -76,8 +77,7 @@ class Multigrid:
     def _cycle(self):
         """The arrays every cycle takes, in the kernels' order."""
         h = self.hierarchy
-        return (*self.pattern, h.last_colour, self.inverse, self.data, self.active,
-                self.coarse_inverse, self.omega)
+        return (*self.pattern, h.colour_ptr, h.colour_start, self.inverse, self.data, self.active, self.coarse_inverse, self.omega)
 
     def vcycle(self, b):
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""
@@ -90,10 +90,11 @@ class Multigrid:
         return x
 
     def cg(self, rhs, u, rtol, rtol0, maxiter):
-        """Preconditioned CG in place on ``u``; see :func:`kernels.pcg`."""
+        """Preconditioned CG in place on ``u``; see :func:`krylov.pcg`."""
         perm = self.hierarchy.permutation
-        v = u[perm]
-        result = kernels.pcg(*self._cycle, rhs[perm], v, rtol, rtol0, maxiter, self._xs,
-                             self._bs)
-        u[perm] = v
+        v, b = np.empty(perm.size), np.empty(perm.size)
+        kernels.gather(u, perm, v)
+        kernels.gather(rhs, perm, b)
+        result = krylov.pcg(*self._cycle, b, v, rtol, rtol0, maxiter, self._xs, self._bs)
+        kernels.scatter(v, perm, u)
         return result

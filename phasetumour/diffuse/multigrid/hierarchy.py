@@ -83,6 +83,15 @@ class TreeHierarchy:
         next level it is summed into.
     last_colour : ndarray of int64
         Per level, the first cell of its last colour.
+    colour_ptr, colour_start : ndarray of int64
+        Where each colour of each level starts: level ``l``'s colours are the cells
+        between consecutive entries of ``colour_start[colour_ptr[l]:colour_ptr[l + 1]]``
+        (the first is 0, the last the level's size).
+    child_ptr, children : ndarray of int64
+        The aggregates as lists, for a restriction that gathers: the cells of level
+        ``l`` in coarse cell ``I`` of level ``l + 1`` are, in increasing order,
+        ``children[cell_offset[l] + m]`` for ``m`` from ``child_ptr[q + I]`` to
+        ``child_ptr[q + I + 1]``, with ``q = cell_offset[l + 1] - sizes[0] + l``.
     permutation : ndarray of int64
         Level 0's cells as grid cells: level-0 cell ``r`` is grid cell
         ``permutation[r]``.
@@ -101,6 +110,10 @@ class TreeHierarchy:
     aggregate: np.ndarray
     entry_map: np.ndarray
     last_colour: np.ndarray
+    colour_ptr: np.ndarray
+    colour_start: np.ndarray
+    child_ptr: np.ndarray
+    children: np.ndarray
     permutation: np.ndarray
     entry_permutation: np.ndarray
     diagonal: np.ndarray
@@ -204,11 +217,11 @@ def build_hierarchy(grid, max_coarse=64):
     # colour (indptr, cols)
     ip, ix = st.indptr, st.indices
     level, position = grid.level, grid.position
-    perm, last = sweep_order(grid.colour)
+    perm, starts = sweep_order(grid.colour)
     indptr, cols, entry_permutation, _, diag = renumbered(ip, ix, perm)
     permutation = perm
-    sizes, indptrs, indices, aggregates, maps, lasts = [n], [indptr], [cols], [], [], [last]
-    diags = [diag]
+    sizes, indptrs, indices, aggregates, maps = [n], [indptr], [cols], [], []
+    diags, colour_starts, child_ptrs, children = [diag], [starts], [], []
     while True:
         coarse = _coarsen(level, position, max_coarse)
         if coarse is None:
@@ -217,7 +230,7 @@ def build_hierarchy(grid, max_coarse=64):
         nc = level.size
         ip_c, ix_c = coarse_pattern(ip, ix, aggregate, nc)  # of P^T A P
         colour_c = greedy_colours(ip_c, ix_c)
-        perm_c, last_c = sweep_order(colour_c)
+        perm_c, starts_c = sweep_order(colour_c)
         indptr_c, cols_c, _, new_c, diag_c = renumbered(ip_c, ix_c, perm_c)
         # the aggregates and the Galerkin map between the renumbered levels: fine entry
         # (r, c) is summed into coarse entry (agg[r], agg[c])
@@ -226,11 +239,13 @@ def build_hierarchy(grid, max_coarse=64):
         if not galerkin_entries(indptr, cols, agg, indptr_c, cols_c, entry):
             raise AssertionError("a fine entry has no coarse entry to be summed into")
         aggregates.append(agg)
+        children.append(np.argsort(agg, kind="stable").astype(np.int64))
+        child_ptrs.append(np.concatenate([[0], np.cumsum(np.bincount(agg, minlength=nc))]))
         maps.append(entry)
         sizes.append(nc)
         indptrs.append(indptr_c)
         indices.append(cols_c)
-        lasts.append(last_c)
+        colour_starts.append(starts_c)
         diags.append(diag_c)
         ip, ix, perm, indptr, cols = ip_c, ix_c, perm_c, indptr_c, cols_c
     sizes = np.array(sizes, dtype=np.int64)
@@ -248,7 +263,11 @@ def build_hierarchy(grid, max_coarse=64):
         indices=np.concatenate(indices).astype(np.int32),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
         entry_map=np.concatenate(maps) if maps else empty,
-        last_colour=np.array(lasts, dtype=np.int64),
+        last_colour=np.array([c[-2] for c in colour_starts], dtype=np.int64),
+        colour_ptr=np.concatenate([[0], np.cumsum([c.size for c in colour_starts])]).astype(np.int64),
+        colour_start=np.concatenate(colour_starts).astype(np.int64),
+        child_ptr=np.concatenate(child_ptrs).astype(np.int64) if child_ptrs else empty,
+        children=np.concatenate(children) if children else empty,
         permutation=permutation.astype(np.int64, copy=False),
         entry_permutation=entry_permutation,
         diagonal=diagonal)

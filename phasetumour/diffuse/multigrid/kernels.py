@@ -1,66 +1,106 @@
-r"""Compiled kernels of the tree multigrid: Galerkin refresh, V-cycle and PCG.
+r"""Compiled kernels of the tree multigrid: Galerkin refresh and V-cycle (the CG around
+it: :mod:`.krylov`).
 
 They run on the flattened arrays of a :class:`~phasetumour.diffuse.multigrid.hierarchy.TreeHierarchy`
 (``sizes``, ``cell_offset``, ``nnz_offset``, ``indptr``, ``indices``, ``aggregate``,
-``entry_map``, ``last_colour``), the stored values of every level in one array ``data`` (level 0 first,
-the fine matrix) and one ``active`` flag per cell of every level. Inactive rows are the
-identity with zero right-hand side and are skipped. The reference of the V-cycle is
-pyamg's own cycle on the same levels (:func:`phasetumour.diffuse.multigrid.reference.as_pyamg`).
+``entry_map``, ``colour_ptr``, ``colour_start``, ``child_ptr``, ``children``), the
+stored values of every level in one array ``data`` (level 0 first, the fine matrix) and
+one ``active`` flag per cell of every level. Inactive rows are the identity with zero
+right-hand side and are skipped. The reference of the V-cycle is pyamg's own cycle on
+the same levels (:func:`phasetumour.diffuse.multigrid.reference.as_pyamg`).
+
+A loop over :data:`~phasetumour.core.parallel.PARALLEL_MIN` cells or more runs on all
+threads (:func:`~phasetumour.core.parallel.twin`): a Gauss-Seidel sweep colour by colour
+(no two cells of a colour are neighbours), the residuals before the restriction, the
+interpolation, and the Galerkin sums coarse row by coarse row (each row gathers its own
+children's entries in increasing order). Each gives the same numbers to the bit on any
+number of threads.
 """
 
 import numpy as np
+from numba import prange
 
 from ...core.jit import jit, unsigned
+from ...core.parallel import PARALLEL_MIN, twin
 
 
-@jit
+@jit(parallel=True)
 def gather(source, index, out):
     """``out[k] = source[index[k]]`` (numpy's fancy indexing takes three times longer)."""
-    for k in range(out.size):
+    for k in prange(out.size):
         out[k] = source[unsigned(index[k])]
 
 
-@jit
-def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, entry_map,
-             diagonal, data, active, coarse):
-    r"""Mark the active rows of level 0 and, if ``coarse``, fill every coarse level in
-    place.
+@jit(parallel=True)
+def scatter(source, index, out):
+    """``out[index[k]] = source[k]``."""
+    for k in prange(source.size):
+        out[unsigned(index[k])] = source[k]
 
-    :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` restricted to active cells; a coarse
-    cell without active children gets the identity row.
-    """
-    n_levels = sizes.size if coarse else 1
-    n0 = sizes[0]
-    for i in range(n0):
+
+def _mark_active(indptr, indices, data, active, n):
+    # a row is active unless it is the identity
+    for i in prange(n):
         flag = 0
         for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
             if indices[k] != i and data[k] != 0.0:
                 flag = 1
                 break
         active[i] = flag
-    for lev in range(n_levels - 1):
-        c0, c1 = cell_offset[lev], cell_offset[lev + 1]
-        p0 = c0 + lev
-        e0, e1 = nnz_offset[lev + 1], nnz_offset[lev + 2]
-        nc = sizes[lev + 1]
-        for k in range(unsigned(e0), unsigned(e1)):
+
+
+def _galerkin_rows(cell_offset, nnz_offset, indptr, child_ptr, children, entry_map,
+                   diagonal, data, active, lev):
+    # coarse row I of level lev + 1 is the sum of its children's rows; it is active when
+    # one of them is, else the identity
+    c0, c1 = cell_offset[lev], cell_offset[lev + 1]
+    p0, pc = c0 + lev, c1 + lev + 1
+    f0, e0 = nnz_offset[lev], nnz_offset[lev + 1]
+    q = c1 - cell_offset[1] + lev
+    for I in prange(cell_offset[lev + 2] - c1):
+        for k in range(unsigned(e0 + indptr[pc + I]), unsigned(e0 + indptr[pc + I + 1])):
             data[k] = 0.0
-        for I in range(nc):
-            active[c1 + I] = 0
-        for i in range(sizes[lev]):
-            if active[c0 + i]:
-                active[c1 + aggregate[c0 + i]] = 1
-        f0 = nnz_offset[lev]
-        for i in range(sizes[lev]):
+        flag = 0
+        for m in range(unsigned(child_ptr[q + I]), unsigned(child_ptr[q + I + 1])):
+            i = children[c0 + m]
             if not active[c0 + i]:
                 continue
+            flag = 1
             # an inactive column of an active row holds zero (the matrix is symmetric
             # and inactive rows are the identity), so no test per entry
             for k in range(unsigned(f0 + indptr[p0 + i]), unsigned(f0 + indptr[p0 + i + 1])):
                 data[unsigned(e0 + entry_map[k])] += data[k]
-        for I in range(nc):
-            if not active[c1 + I]:
-                data[unsigned(diagonal[c1 + I])] = 1.0
+        active[c1 + I] = flag
+        if not flag:
+            data[unsigned(diagonal[c1 + I])] = 1.0
+
+
+_mark_active_serial, _mark_active_parallel = twin(_mark_active)
+_galerkin_rows_serial, _galerkin_rows_parallel = twin(_galerkin_rows)
+
+
+@jit
+def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, child_ptr, children,
+             entry_map, diagonal, data, active, coarse):
+    r"""Mark the active rows of level 0 and, if ``coarse``, fill every coarse level in
+    place.
+
+    :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` restricted to active cells; a coarse
+    cell without active children gets the identity row.
+    """
+    if sizes[0] >= PARALLEL_MIN:
+        _mark_active_parallel(indptr, indices, data, active, sizes[0])
+    else:
+        _mark_active_serial(indptr, indices, data, active, sizes[0])
+    if not coarse:
+        return
+    for lev in range(sizes.size - 1):
+        if sizes[lev + 1] >= PARALLEL_MIN:
+            _galerkin_rows_parallel(cell_offset, nnz_offset, indptr, child_ptr, children,
+                                    entry_map, diagonal, data, active, lev)
+        else:
+            _galerkin_rows_serial(cell_offset, nnz_offset, indptr, child_ptr, children,
+                                  entry_map, diagonal, data, active, lev)
 
 
 @jit
@@ -77,20 +117,18 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
     return np.linalg.inv(dense)
 
 
-@jit
+@jit(parallel=True)
 def inverse_diagonal(diagonal, data, out, count):
     """``out``: the reciprocal of the diagonal of the first ``count`` cells of all levels
     (``diagonal``: the stored entry of each cell's diagonal)."""
-    for c in range(count):
+    for c in prange(count):
         out[c] = 1.0 / data[unsigned(diagonal[c])]
 
 
-@jit
-def _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, n, active, x, b, forward):
-    # x_i += (b_i - sum_j a_ij x_j) / a_ii: the diagonal term cancels, no branch per entry;
-    # the cells are numbered colour by colour, so the sweep runs in memory order
-    for step in range(n):
-        i = step if forward else n - 1 - step
+def _relax(indptr, indices, data, inverse, p0, e0, c0, active, x, b, start, stop):
+    # x_i += (b_i - sum_j a_ij x_j) / a_ii over cells start..stop of one colour: the
+    # diagonal term cancels, no branch per entry
+    for i in prange(start, stop):
         if not active[c0 + i]:
             continue
         s = b[c0 + i]
@@ -99,39 +137,81 @@ def _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, n, active, x, b, f
         x[c0 + i] += s * inverse[c0 + i]
 
 
+def _residuals(indptr, indices, data, p0, e0, c0, active, x, b, out, count):
+    for i in prange(count):
+        r = 0.0
+        if active[c0 + i]:
+            r = b[c0 + i]
+            for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
+                r -= data[k] * x[unsigned(c0 + indices[k])]
+        out[i] = r
+
+
+def _interpolate(aggregate, c0, c1, active, x, n):
+    for i in prange(n):
+        if active[c0 + i]:
+            x[c0 + i] += x[c1 + aggregate[c0 + i]]
+
+
+_relax_serial, _relax_parallel = twin(_relax)
+_residuals_serial, _residuals_parallel = twin(_residuals)
+_interpolate_serial, _interpolate_parallel = twin(_interpolate)
+
+
 @jit
-def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
-           inverse, data, active, cinv, omega, x, b):
+def _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, starts, active, x, b,
+                  forward):
+    # colour after colour (in reverse on the way back); each level is numbered colour by
+    # colour, so a colour is one run of memory
+    n_colours = starts.size - 1
+    for step in range(n_colours):
+        c = step if forward else n_colours - 1 - step
+        start, stop = starts[c], starts[c + 1]
+        if stop - start >= PARALLEL_MIN:
+            _relax_parallel(indptr, indices, data, inverse, p0, e0, c0, active, x, b,
+                            start, stop)
+        else:
+            _relax_serial(indptr, indices, data, inverse, p0, e0, c0, active, x, b,
+                          start, stop)
+
+
+@jit
+def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
+           colour_start, inverse, data, active, cinv, omega, x, b):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
     ``b[:sizes[0]]`` holds the right-hand side; the result is ``x[:sizes[0]]``. Forward
     Gauss-Seidel before the coarse correction and backward after it keep the cycle
     symmetric, so it preconditions CG; each level's cells are numbered colour by colour
-    (``last_colour`` says where its last colour starts) and ``inverse`` is the
-    reciprocal diagonal (:func:`inverse_diagonal`). The restricted residual is scaled by
-    ``omega``
-    (over-correction: piecewise-constant interpolation makes the Galerkin operator too
-    stiff for smooth errors, by about two in two dimensions).
+    (``colour_start[colour_ptr[l]:colour_ptr[l + 1]]`` says where each starts) and
+    ``inverse`` is the reciprocal diagonal (:func:`inverse_diagonal`). The restricted
+    residual is scaled by ``omega`` (over-correction: piecewise-constant interpolation
+    makes the Galerkin operator too stiff for smooth errors, by about two in two
+    dimensions).
     """
-    n_levels = sizes.size
-    last = n_levels - 1
+    last = sizes.size - 1
+    residual = np.empty(sizes[0])
     for lev in range(last):
         c0, c1 = cell_offset[lev], cell_offset[lev + 1]
         p0, e0 = c0 + lev, nnz_offset[lev]
-        n = sizes[lev]
-        for i in range(n):
-            x[c0 + i] = 0.0
-        _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, n, active, x, b, True)
-        for I in range(sizes[lev + 1]):
-            b[c1 + I] = 0.0
-        # the last colour's equations hold exactly after the forward sweep
-        for i in range(last_colour[lev]):
-            if not active[c0 + i]:
-                continue
-            r = b[c0 + i]
-            for k in range(unsigned(e0 + indptr[p0 + i]), unsigned(e0 + indptr[p0 + i + 1])):
-                r -= data[k] * x[unsigned(c0 + indices[k])]
-            b[c1 + aggregate[c0 + i]] += omega * r
+        n, nc = sizes[lev], sizes[lev + 1]
+        starts = colour_start[colour_ptr[lev]:colour_ptr[lev + 1]]
+        x[c0:c0 + n] = 0.0
+        _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, starts, active, x, b,
+                      True)
+        # the last colour's equations hold exactly after the forward sweep: only the
+        # others' residuals are restricted, each added to its coarse cell in order
+        count = starts[-2]
+        if count >= PARALLEL_MIN:
+            _residuals_parallel(indptr, indices, data, p0, e0, c0, active, x, b,
+                                residual, count)
+        else:
+            _residuals_serial(indptr, indices, data, p0, e0, c0, active, x, b, residual,
+                              count)
+        b[c1:c1 + nc] = 0.0
+        for i in range(count):
+            if active[c0 + i]:
+                b[c1 + aggregate[c0 + i]] += omega * residual[i]
     c0 = cell_offset[last]
     n = sizes[last]
     for i in range(n):
@@ -142,80 +222,10 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colo
     for lev in range(last - 1, -1, -1):
         c0, c1 = cell_offset[lev], cell_offset[lev + 1]
         n = sizes[lev]
-        for i in range(n):
-            if active[c0 + i]:
-                x[c0 + i] += x[c1 + aggregate[c0 + i]]
-        _gauss_seidel(indptr, indices, data, inverse, c0 + lev, nnz_offset[lev], c0, n,
-                      active, x, b, False)
-
-
-@jit
-def _matvec(indptr, indices, data, active, x, y):
-    for i in range(x.size):
-        if not active[i]:
-            y[i] = x[i]
-            continue
-        s = 0.0
-        for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
-            s += data[k] * x[unsigned(indices[k])]
-        y[i] = s
-
-
-@jit
-def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, last_colour,
-        inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter, xs, bs):
-    r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
-    updated in place; inactive entries of ``u`` are set to zero, their solution.
-
-    Stops when :math:`\|r\| \le \max(\mathrm{rtol}\,\|\mathrm{rhs}\|,\;
-    \mathrm{rtol0}\,\|r_0\|)`, Euclidean norms of the finite-volume residual (each row
-    integrated over its cell). Returns the iterations, :math:`\|r\|/\|\mathrm{rhs}\|`
-    and :math:`\|r_0\|/\|\mathrm{rhs}\|`. ``xs`` and ``bs`` are work arrays over every
-    level.
-    """
-    n = sizes[0]
-    pattern = indptr[:n + 1]
-    r = np.empty(n)
-    p = np.zeros(n)  # so the first update, with beta = 0, is p = z exactly
-    q = np.empty(n)
-    for i in range(n):
-        if not active[i]:
-            u[i] = 0.0
-    _matvec(pattern, indices, data, active, u, q)
-    norm_b = 0.0
-    norm_r = 0.0
-    for i in range(n):
-        r[i] = rhs[i] - q[i]
-        norm_b += rhs[i] * rhs[i]
-        norm_r += r[i] * r[i]
-    if norm_b == 0.0:
-        norm_b = 1.0
-    norm_r0 = norm_r
-    target = max(rtol * rtol * norm_b, rtol0 * rtol0 * norm_r0)
-    iterations = 0
-    rz = 0.0
-    while norm_r > target and iterations < maxiter:
-        for i in range(n):
-            bs[i] = r[i]
-        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate,
-               last_colour, inverse, data, active, cinv, omega, xs, bs)
-        # z = xs[:n], the preconditioned residual
-        rz_new = 0.0
-        for i in range(n):
-            rz_new += r[i] * xs[i]
-        beta = rz_new / rz if iterations > 0 else 0.0
-        for i in range(n):
-            p[i] = xs[i] + beta * p[i]
-        rz = rz_new
-        _matvec(pattern, indices, data, active, p, q)
-        pq = 0.0
-        for i in range(n):
-            pq += p[i] * q[i]
-        a = rz / pq
-        norm_r = 0.0
-        for i in range(n):
-            u[i] += a * p[i]
-            r[i] -= a * q[i]
-            norm_r += r[i] * r[i]
-        iterations += 1
-    return iterations, np.sqrt(norm_r / norm_b), np.sqrt(norm_r0 / norm_b)
+        if n >= PARALLEL_MIN:
+            _interpolate_parallel(aggregate, c0, c1, active, x, n)
+        else:
+            _interpolate_serial(aggregate, c0, c1, active, x, n)
+        _gauss_seidel(indptr, indices, data, inverse, c0 + lev, nnz_offset[lev], c0,
+                      colour_start[colour_ptr[lev]:colour_ptr[lev + 1]], active, x, b,
+                      False)

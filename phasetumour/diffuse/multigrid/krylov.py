@@ -1,0 +1,133 @@
+r"""Preconditioned CG on the tree multigrid, in one compiled call.
+
+The products and updates of a CG iteration run on all threads, in blocks of
+:data:`~phasetumour.core.parallel.BLOCK` rows whose shares of each inner product are
+added in order, so an iteration gives the same numbers on any number of threads. Each
+pass does what one pass over the vectors can: the product with its inner product, and
+the update of ``u`` and ``r`` with the new residual norm and the next cycle's input.
+"""
+
+import numpy as np
+from numba import prange
+
+from ...core.jit import jit, unsigned
+from ...core.parallel import BLOCK, PARALLEL_MIN, dot, n_blocks, twin
+from .kernels import vcycle
+
+
+def _product(indptr, indices, data, active, x, y, n, partial):
+    # y = A x (inactive rows are the identity), and each block's share of x.y
+    for blk in prange(partial.size):
+        s = 0.0
+        for i in range(unsigned(blk * BLOCK), unsigned(min(n, (blk + 1) * BLOCK))):
+            if not active[i]:
+                t = x[i]
+            else:
+                t = 0.0
+                for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+                    t += data[k] * x[unsigned(indices[k])]
+            y[i] = t
+            s += x[i] * t
+        partial[blk] = s
+
+
+def _update(u, r, p, q, a, copy, n, partial):
+    # u += a p, r -= a q, copy = r, and each block's share of r.r
+    for blk in prange(partial.size):
+        s = 0.0
+        for i in range(unsigned(blk * BLOCK), unsigned(min(n, (blk + 1) * BLOCK))):
+            u[i] += a * p[i]
+            r[i] -= a * q[i]
+            copy[i] = r[i]
+            s += r[i] * r[i]
+        partial[blk] = s
+
+
+def _direction(z, p, beta, n):
+    for i in prange(n):
+        p[i] = z[i] + beta * p[i]
+
+
+_product_serial, _product_parallel = twin(_product)
+_update_serial, _update_parallel = twin(_update)
+_direction_serial, _direction_parallel = twin(_direction)
+
+
+@jit
+def _total(partial):
+    s = 0.0
+    for blk in range(partial.size):
+        s += partial[blk]
+    return s
+
+
+@jit
+def product_dot(indptr, indices, data, active, x, y, n):
+    """``y = A x`` on level 0 (``active`` rows; the others are the identity), and
+    :math:`x\\cdot y` added block by block."""
+    partial = np.empty(n_blocks(n))
+    if n >= PARALLEL_MIN:
+        _product_parallel(indptr, indices, data, active, x, y, n, partial)
+    else:
+        _product_serial(indptr, indices, data, active, x, y, n, partial)
+    return _total(partial)
+
+
+@jit
+def _step(u, r, p, q, a, copy, n):
+    partial = np.empty(n_blocks(n))
+    if n >= PARALLEL_MIN:
+        _update_parallel(u, r, p, q, a, copy, n, partial)
+    else:
+        _update_serial(u, r, p, q, a, copy, n, partial)
+    return _total(partial)
+
+
+@jit
+def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
+        colour_start, inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter,
+        xs, bs):
+    r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
+    updated in place; inactive entries of ``u`` are set to zero, their solution.
+
+    Stops when :math:`\|r\| \le \max(\mathrm{rtol}\,\|\mathrm{rhs}\|,\;
+    \mathrm{rtol0}\,\|r_0\|)`, Euclidean norms of the finite-volume residual (each row
+    integrated over its cell). Returns the iterations, :math:`\|r\|/\|\mathrm{rhs}\|`
+    and :math:`\|r_0\|/\|\mathrm{rhs}\|`. ``xs`` and ``bs`` are work arrays over every
+    level.
+    """
+    n = sizes[0]
+    pattern = indptr[:n + 1]
+    r = np.empty(n)
+    p = np.zeros(n)  # so the first update, with beta = 0, is p = z exactly
+    q = np.empty(n)
+    for i in range(n):
+        if not active[i]:
+            u[i] = 0.0
+    product_dot(pattern, indices, data, active, u, q, n)
+    for i in range(n):
+        r[i] = rhs[i] - q[i]
+        bs[i] = r[i]
+    norm_b = dot(rhs, rhs, n)
+    norm_r = dot(r, r, n)
+    if norm_b == 0.0:
+        norm_b = 1.0
+    norm_r0 = norm_r
+    target = max(rtol * rtol * norm_b, rtol0 * rtol0 * norm_r0)
+    iterations = 0
+    rz = 0.0
+    while norm_r > target and iterations < maxiter:
+        vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
+               colour_start, inverse, data, active, cinv, omega, xs, bs)
+        # z = xs[:n], the preconditioned residual
+        rz_new = dot(r, xs, n)
+        beta = rz_new / rz if iterations > 0 else 0.0
+        if n >= PARALLEL_MIN:
+            _direction_parallel(xs, p, beta, n)
+        else:
+            _direction_serial(xs, p, beta, n)
+        rz = rz_new
+        a = rz / product_dot(pattern, indices, data, active, p, q, n)
+        norm_r = _step(u, r, p, q, a, bs, n)  # and bs = r, the next cycle's input
+        iterations += 1
+    return iterations, np.sqrt(norm_r / norm_b), np.sqrt(norm_r0 / norm_b)
