@@ -6,6 +6,7 @@ from .core.model import Model
 from .core.runfile import RunWriter
 from .core.solvers import Stepper, get
 from .core.timeloop import run
+from .core.parallel import ThreadTuner
 from .core.trackers import HistoryTracker, ProgressTracker, SnapshotTracker
 from .shapes import make_shape
 
@@ -47,7 +48,8 @@ def execute(job, path, quiet=False, checkpoint=None):
         writer = RunWriter.reopen(path, checkpoint.index + 1, checkpoint.step + 1,
                                   scenario.text, meshes=meshes)
     previous = None if checkpoint is None else checkpoint.previous_row
-    trackers = [HistoryTracker(writer, stepper, previous),
+    # the tuner first: it times the steps from one of its calls to the next
+    trackers = [ThreadTuner(), HistoryTracker(writer, stepper, previous),
                 ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet),
                 SnapshotTracker(writer, stepper, scenario.output.snapshot_every,
                                 resumed=checkpoint is not None)]

@@ -9,6 +9,13 @@ depend on each other. A sum does not: so the sums here add fixed blocks of ``BLO
 terms, each block on one thread in order, then the blocks in order, and a run gives the
 same numbers on one core as on eight.
 
+The threads only pay on a core of their own. With one other busy process on the two
+cores here, a step at epsilon = 0.01 took 88.7 ms on two threads against 31.5 ms on
+one (a parallel region waits for its slowest thread, and a thread that has lost its
+core waits for a time slice), while on an idle machine it took 24.4 ms against 32.7
+ms. So a run does not trust either: :class:`ThreadTuner` times a few steps on the other
+count now and then and keeps the faster. The results are the same either way.
+
 Loops shorter than ``PARALLEL_MIN`` run on the calling thread: starting a parallel
 region costs a few microseconds (2.6-3.8 us measured with the OpenMP layer), the time
 of a sweep over a couple of thousand cells. :func:`twin` compiles one loop both ways.
@@ -24,6 +31,7 @@ editing them, delete the ``__pycache__`` folders (or set ``NUMBA_CACHE_DIR``).
 
 import contextlib
 import os
+import time
 import types
 
 import numba
@@ -79,6 +87,65 @@ def pool_started():
     not use them: GNU OpenMP does not survive a fork)."""
     from numba.np.ufunc import parallel
     return bool(getattr(parallel, "_is_initialized", True))
+
+
+class ThreadTuner:
+    """Tracker: the kernels on all the threads or on one, whichever makes the steps
+    faster, asked again and again as the run goes (the machine's load changes).
+
+    After ``first`` steps, and then after a period that doubles up to ``longest`` steps
+    each time the count in use wins, ``trial`` steps run on the other count; their
+    median time is compared with that of the ``trial`` steps before them, and the other
+    count is kept if it is faster by a tenth. Nothing changes where numba has one
+    thread (``NUMBA_NUM_THREADS=1`` fixes it), and the count of before the run is set
+    back at its end. ``choices`` records (step, threads) at every switch.
+    """
+
+    def __init__(self, trial=4, first=10, longest=640, clock=time.perf_counter):
+        self.trial, self.first, self.longest, self.clock = trial, first, longest, clock
+        self.choices = []
+
+    def start(self, state, n_steps):
+        self.before = numba.get_num_threads()
+        self.current = self.before
+        self.period = self.first
+        self._times, self._tried, self._trying = [], [], False
+        self._last = self.clock()
+
+    def step(self, state):
+        now = self.clock()
+        seconds, self._last = now - self._last, now
+        if self.before == 1:
+            return
+        if self._trying:
+            self._tried.append(seconds)
+            if len(self._tried) == self.trial:
+                self._decide(state)
+            return
+        self._times.append(seconds)
+        if len(self._times) >= self.period:
+            # the next step runs on the other count
+            self._trying = True
+            numba.set_num_threads(self._other)
+
+    @property
+    def _other(self):
+        return 1 if self.current > 1 else self.before
+
+    def _decide(self, state):
+        tried = float(np.median(self._tried))
+        kept = float(np.median(self._times[-self.trial:]))
+        if tried < 0.9 * kept:
+            self.current = self._other
+            self.period = self.first
+            self.choices.append((state.step, self.current))
+        else:
+            self.period = min(2 * self.period, self.longest)
+        numba.set_num_threads(self.current)
+        self._times, self._tried, self._trying = [], [], False
+
+    def finish(self, state, reason):
+        numba.set_num_threads(self.before)
 
 
 @jit

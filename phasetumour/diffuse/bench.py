@@ -27,6 +27,7 @@ import numpy as np
 
 from ..core.errors import SimulationError
 from ..core.model import Model, radial_radius
+from ..core.parallel import ThreadTuner
 from ..core.paths import SHIPPED_RUNS
 from ..core.timeloop import run
 from ..core.trackers import ProgressTracker
@@ -99,7 +100,8 @@ def measure(scenario, t_start=0.0, quiet=False):
     stepper.timings = dict.fromkeys(stepper.timings, 0.0)
     clock = WorkClock(stepper)
     bar = ProgressTracker(scenario.output.t_end, stepper.dt, enabled=not quiet)
-    state, reason = run(stepper, scenario.output.t_end, [clock, bar], state=state)
+    tuner = ThreadTuner()
+    state, reason = run(stepper, scenario.output.t_end, [tuner, clock, bar], state=state)
     if reason != "done":
         raise SimulationError(f"{scenario.name}: the benchmark run ended early at "
                               f"t = {state.t:g}: {reason}")
@@ -119,7 +121,9 @@ def measure(scenario, t_start=0.0, quiet=False):
               "product_seconds": product,
               "work_units_per_step": float(np.median(clock.units)) if clock.units else
               float(np.median(clock.seconds)) / product,
-              "regrids": stepper.regrids}
+              "regrids": stepper.regrids,
+              # (step, threads) at each switch of the kernels' thread count
+              "thread_choices": tuner.choices}
     if scenario.initial["shape"] == "circle":
         model = Model(**scenario.model)
         exact = radial_radius(state.t, scenario.initial["radius"], model)
