@@ -44,6 +44,7 @@ WORK_CASES = (("merging", 0.5, 0.6, ["phase_field.dt=0.002"]),
               ("radial-a0.1-b0.1-consistent", 0.0, 0.025, []),
               ("oblate-spheroid-3d", 0.0, 0.05, []))
 SCALING_H = (0.024, 0.012, 0.006, 0.003)
+GOAL_UNITS = 40  # issue 11's goal for a step, drawn on the plot
 SCALING_STEPS = 30
 
 
@@ -177,10 +178,14 @@ def plot(path, rows, exponent, work):
     left.legend()
     names = list(work)
     bottom = np.zeros(len(names))
+    # the scenario names are long: break them at their dashes
+    labels = [n.replace(" (", "\n(").replace("-consistent", "-\nconsistent") for n in names]
     for part in PARTS:
         values = np.array([work[n]["split_work_units"][part] for n in names])
-        right.bar(names, values, bottom=bottom, label=part)
+        right.bar(labels, values, bottom=bottom, label=part)
         bottom += values
+    right.axhline(GOAL_UNITS, color="k", linestyle=":", linewidth=1,
+                  label=f"goal: {GOAL_UNITS} units")
     right.set_ylabel("work units per step (products with the pressure matrix)")
     right.set_title("mean split of a step")
     right.legend(fontsize=8)
