@@ -154,6 +154,9 @@ ARG_CASES = [
     ("t-end-negative", ["--t-end", "-1"], ["t_end", "-1"]),
     ("t-end-zero", ["--t-end", "0"], ["t_end", "0"]),
     ("t-end-nan", ["--t-end", "nan"], ["t_end", "nan"]),
+    ("threads-zero", ["--threads", "0"], ["--threads", "must lie in 1..", "got 0"]),
+    ("threads-not-a-number", ["--threads", "two"], ["--threads", "'two'"]),
+    ("threads-too-many", ["--threads", "100000"], ["--threads", "NUMBA_NUM_THREADS"]),
 ]
 
 
@@ -542,3 +545,15 @@ def test_a_missing_name_is_still_a_missing_file(tmp_path, capsys):
     assert rc == 2
     assert err.count("\n") == 1 and "no-such-scenario" in err
     assert not any(tmp_path.iterdir())
+
+
+def test_threads_fixes_the_count(tmp_path, scenario, monkeypatch):
+    import numba
+
+    from phasetumour.core import parallel
+
+    monkeypatch.setattr(parallel, "fixed", None)
+    with parallel.threads(numba.config.NUMBA_NUM_THREADS):
+        assert main(["run", str(scenario), "--quiet", "--threads", "1", "--t-end", "0.02",
+                     "--out", str(tmp_path / "o")]) == 0
+        assert parallel.fixed == 1 and numba.get_num_threads() == 1

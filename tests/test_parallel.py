@@ -64,3 +64,13 @@ def test_the_tuner_keeps_the_faster_thread_count_and_tries_the_other_less_often(
         # a tie keeps what it has
         tuner, used = _tune({1: 1.0, 2: 1.05})
         assert tuner.choices == []
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="one core: nothing to tune")
+def test_a_fixed_count_is_not_tuned(monkeypatch):
+    from phasetumour.core import parallel
+
+    monkeypatch.setattr(parallel, "fixed", 2)  # as --threads 2 leaves it
+    with threads(2):
+        tuner, used = _tune({1: 1.0, 2: 2.0})  # one thread would win
+        assert tuner.choices == [] and np.all(used == 2)

@@ -54,9 +54,25 @@ def available_cores():
         return os.cpu_count() or 1
 
 
+#: Set by :func:`fix_threads`: the count the user chose, which no tuner changes.
+fixed = None
+
+
 def set_threads(count):
     """Let the kernels use ``count`` threads (at least one, at most numba's pool)."""
     numba.set_num_threads(max(1, min(int(count), numba.config.NUMBA_NUM_THREADS)))
+
+
+def fix_threads(count):
+    """The kernels on exactly ``count`` threads for the rest of the process, whatever
+    the machine's load (``--threads``); a ``ValueError`` names a count outside 1 to
+    numba's pool (``NUMBA_NUM_THREADS``)."""
+    global fixed
+    most = numba.config.NUMBA_NUM_THREADS
+    if not 1 <= count <= most:
+        raise ValueError(f"must lie in 1..{most} (NUMBA_NUM_THREADS = {most}), got {count}")
+    set_threads(count)
+    fixed = count
 
 
 @contextlib.contextmanager
@@ -97,8 +113,9 @@ class ThreadTuner:
     each time the count in use wins, ``trial`` steps run on the other count; their
     median time is compared with that of the ``trial`` steps before them, and the other
     count is kept if it is faster by a tenth. Nothing changes where numba has one
-    thread (``NUMBA_NUM_THREADS=1`` fixes it), and the count of before the run is set
-    back at its end. ``choices`` records (step, threads) at every switch.
+    thread (``NUMBA_NUM_THREADS=1``) or the count was fixed (:func:`fix_threads`), and
+    the count of before the run is set back at its end. ``choices`` records (step,
+    threads) at every switch.
     """
 
     def __init__(self, trial=4, first=10, longest=640, clock=time.perf_counter):
@@ -115,7 +132,7 @@ class ThreadTuner:
     def step(self, state):
         now = self.clock()
         seconds, self._last = now - self._last, now
-        if self.before == 1:
+        if self.before == 1 or fixed is not None:
             return
         if self._trying:
             self._tried.append(seconds)
