@@ -411,10 +411,22 @@ def test_a_dask_cluster_gives_the_same_table(local, tmp_path):
 
 def test_the_pool_forks_only_before_numba_starts_its_threads():
     """GNU OpenMP stops a forked child that uses the threads its parent started; once
-    the kernels have run on threads here, the workers come from a fork server."""
-    from phasetumour.core.parallel import pool_started, set_threads
-    from phasetumour.sweep.pool import _context
+    the kernels have run on threads, the workers come from a fork server. In a fresh
+    process (the tests' workers have started theirs), before and after."""
+    import subprocess
+    import sys
 
-    set_threads(1)  # starts numba's threads, as any parallel kernel would
-    assert pool_started()
-    assert _context().get_start_method() in ("forkserver", "spawn")
+    from numba.np.ufunc import parallel as numba_parallel
+
+    # pool_started reads this private flag; a numba that renames it must be noticed
+    assert hasattr(numba_parallel, "_is_initialized")
+    code = ("from phasetumour.sweep.pool import _context\n"
+            "from phasetumour.core.parallel import dot, pool_started\n"
+            "import numpy as np\n"
+            "print(pool_started(), _context().get_start_method())\n"
+            "dot(np.ones(10**5), np.ones(10**5), 10**5)\n"
+            "print(pool_started(), _context().get_start_method())\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split("\n")
+    assert out[0] == "False fork"
+    assert out[1] in ("True forkserver", "True spawn")

@@ -11,25 +11,8 @@ from ..core.jit import jit, unsigned
 from ..core.parallel import BLOCK, PARALLEL_MIN, n_blocks, twin
 
 
-@jit(parallel=True)
-def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
-                      epsilon, data, rhs):
-    r"""Fill the diffuse-domain Robin matrix and right-hand side (``equation_phase_FEM_u``).
-
-    Row :math:`i` of the finite-volume form of
-    :math:`-\nabla\cdot(\zeta\nabla u) + \delta u/\alpha = \delta Q - \beta w\tilde\kappa - \zeta`:
-
-    .. math::
-        \sum_f \zeta_f \frac{\ell_f}{d_f}(u_i - u_j) + |C_i|\frac{\delta_i}{\alpha} u_i
-        = |C_i|\left(\delta_i Q - \beta w_i\tilde\kappa_i - \zeta_i\right),
-
-    with :math:`\zeta_f` the mean of the two cells and the curvature weight ``w`` given
-    per cell by the coupling (:mod:`phasetumour.diffuse.couplings`). A row that is
-    identically zero (the
-    cell and all its neighbours have :math:`\varphi = -1`) becomes the identity with a
-    zero right-hand side, so the pattern never changes and the matrix stays SPD. Rows
-    are filled on all threads.
-    """
+def _assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
+                       epsilon, data, rhs):
     n = indptr.size - 1
     c_delta = 2.0 / (np.pi * epsilon)
     for i in prange(n):
@@ -50,6 +33,36 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alp
         else:
             data[diag[i]] = 1.0
             rhs[i] = 0.0
+
+
+_assemble_serial, _assemble_parallel = twin(_assemble_pressure)
+
+
+@jit
+def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
+                      epsilon, data, rhs):
+    r"""Fill the diffuse-domain Robin matrix and right-hand side (``equation_phase_FEM_u``).
+
+    Row :math:`i` of the finite-volume form of
+    :math:`-\nabla\cdot(\zeta\nabla u) + \delta u/\alpha = \delta Q - \beta w\tilde\kappa - \zeta`:
+
+    .. math::
+        \sum_f \zeta_f \frac{\ell_f}{d_f}(u_i - u_j) + |C_i|\frac{\delta_i}{\alpha} u_i
+        = |C_i|\left(\delta_i Q - \beta w_i\tilde\kappa_i - \zeta_i\right),
+
+    with :math:`\zeta_f` the mean of the two cells and the curvature weight ``w`` given
+    per cell by the coupling (:mod:`phasetumour.diffuse.couplings`). A row that is
+    identically zero (the
+    cell and all its neighbours have :math:`\varphi = -1`) becomes the identity with a
+    zero right-hand side, so the pattern never changes and the matrix stays SPD. The
+    rows are filled on all threads when there are ``PARALLEL_MIN`` of them.
+    """
+    args = (indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta, epsilon,
+            data, rhs)
+    if indptr.size - 1 >= PARALLEL_MIN:
+        _assemble_parallel(*args)
+    else:
+        _assemble_serial(*args)
 
 
 @jit
@@ -174,16 +187,26 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
     return largest
 
 
-@jit(parallel=True)
-def curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
-    r"""``out``: :math:`(\mathrm{rate}(\varphi - \varphi^n) - f)/b` where
-    :math:`|\varphi| < 1`, ``kappa`` elsewhere (reference:
-    :func:`phasetumour.diffuse.operators.curvature_extension`)."""
+def _curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
     for i in prange(phi.size):
         if abs(phi[i]) < 1.0:
             out[i] = (rate * (phi[i] - phi_old[i]) - forcing[i]) / b
         else:
             out[i] = kappa[i]
+
+
+_curvature_serial, _curvature_parallel = twin(_curvature_extension)
+
+
+@jit
+def curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
+    r"""``out``: :math:`(\mathrm{rate}(\varphi - \varphi^n) - f)/b` where
+    :math:`|\varphi| < 1`, ``kappa`` elsewhere (reference:
+    :func:`phasetumour.diffuse.operators.curvature_extension`)."""
+    if phi.size >= PARALLEL_MIN:
+        _curvature_parallel(phi, phi_old, forcing, kappa, rate, b, out)
+    else:
+        _curvature_serial(phi, phi_old, forcing, kappa, rate, b, out)
 
 
 @jit

@@ -39,6 +39,7 @@ class Multigrid:
         self.active = np.zeros(h.cell_offset[-1], dtype=np.int8)
         self._xs = np.zeros(h.cell_offset[-1])
         self._bs = np.zeros(h.cell_offset[-1])
+        self._rs = np.empty(h.sizes[0])
         self.inverse = np.ones(h.cell_offset[-1])
         self.coarse_inverse = None
 
@@ -84,7 +85,7 @@ class Multigrid:
         h = self.hierarchy
         n = h.sizes[0]
         self._bs[:n] = b[h.permutation]
-        kernels.vcycle(*self._cycle, self._xs, self._bs)
+        kernels.vcycle(*self._cycle, self._xs, self._bs, self._rs)
         x = np.empty(n)
         x[h.permutation] = self._xs[:n]
         return x
@@ -95,6 +96,7 @@ class Multigrid:
         v, b = np.empty(perm.size), np.empty(perm.size)
         kernels.gather(u, perm, v)
         kernels.gather(rhs, perm, b)
-        result = krylov.pcg(*self._cycle, b, v, rtol, rtol0, maxiter, self._xs, self._bs)
+        result = krylov.pcg(*self._cycle, b, v, rtol, rtol0, maxiter, self._xs, self._bs,
+                            self._rs)
         kernels.scatter(v, perm, u)
         return result

@@ -24,18 +24,36 @@ from ...core.jit import jit, unsigned
 from ...core.parallel import PARALLEL_MIN, twin
 
 
-@jit(parallel=True)
-def gather(source, index, out):
-    """``out[k] = source[index[k]]`` (numpy's fancy indexing takes three times longer)."""
+def _gather(source, index, out):
     for k in prange(out.size):
         out[k] = source[unsigned(index[k])]
 
 
-@jit(parallel=True)
-def scatter(source, index, out):
-    """``out[index[k]] = source[k]``."""
+def _scatter(source, index, out):
     for k in prange(source.size):
         out[unsigned(index[k])] = source[k]
+
+
+_gather_serial, _gather_parallel = twin(_gather)
+_scatter_serial, _scatter_parallel = twin(_scatter)
+
+
+@jit
+def gather(source, index, out):
+    """``out[k] = source[index[k]]`` (numpy's fancy indexing takes three times longer)."""
+    if out.size >= PARALLEL_MIN:
+        _gather_parallel(source, index, out)
+    else:
+        _gather_serial(source, index, out)
+
+
+@jit
+def scatter(source, index, out):
+    """``out[index[k]] = source[k]``."""
+    if source.size >= PARALLEL_MIN:
+        _scatter_parallel(source, index, out)
+    else:
+        _scatter_serial(source, index, out)
 
 
 def _mark_active(indptr, indices, data, active, n):
@@ -117,12 +135,22 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
     return np.linalg.inv(dense)
 
 
-@jit(parallel=True)
+def _inverse_diagonal(diagonal, data, out, count):
+    for c in prange(count):
+        out[c] = 1.0 / data[unsigned(diagonal[c])]
+
+
+_inverse_diagonal_serial, _inverse_diagonal_parallel = twin(_inverse_diagonal)
+
+
+@jit
 def inverse_diagonal(diagonal, data, out, count):
     """``out``: the reciprocal of the diagonal of the first ``count`` cells of all levels
     (``diagonal``: the stored entry of each cell's diagonal)."""
-    for c in prange(count):
-        out[c] = 1.0 / data[unsigned(diagonal[c])]
+    if count >= PARALLEL_MIN:
+        _inverse_diagonal_parallel(diagonal, data, out, count)
+    else:
+        _inverse_diagonal_serial(diagonal, data, out, count)
 
 
 def _relax(indptr, indices, data, inverse, p0, e0, c0, active, x, b, start, stop):
@@ -177,10 +205,11 @@ def _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, starts, active, x,
 
 @jit
 def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
-           colour_start, inverse, data, active, cinv, omega, x, b):
+           colour_start, inverse, data, active, cinv, omega, x, b, residual):
     r"""One V(1,1)-cycle from zero for :math:`A_0 x = b_0`, levels in ``x`` and ``b``.
 
-    ``b[:sizes[0]]`` holds the right-hand side; the result is ``x[:sizes[0]]``. Forward
+    ``b[:sizes[0]]`` holds the right-hand side; the result is ``x[:sizes[0]]``;
+    ``residual`` is work space of ``sizes[0]`` values. Forward
     Gauss-Seidel before the coarse correction and backward after it keep the cycle
     symmetric, so it preconditions CG; each level's cells are numbered colour by colour
     (``colour_start[colour_ptr[l]:colour_ptr[l + 1]]`` says where each starts) and
@@ -190,7 +219,6 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_pt
     dimensions).
     """
     last = sizes.size - 1
-    residual = np.empty(sizes[0])
     for lev in range(last):
         c0, c1 = cell_offset[lev], cell_offset[lev + 1]
         p0, e0 = c0 + lev, nnz_offset[lev]

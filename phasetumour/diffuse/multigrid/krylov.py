@@ -86,7 +86,7 @@ def _step(u, r, p, q, a, copy, n):
 @jit
 def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
         colour_start, inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter,
-        xs, bs):
+        xs, bs, rs):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
     updated in place; inactive entries of ``u`` are set to zero, their solution.
 
@@ -94,7 +94,7 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
     \mathrm{rtol0}\,\|r_0\|)`, Euclidean norms of the finite-volume residual (each row
     integrated over its cell). Returns the iterations, :math:`\|r\|/\|\mathrm{rhs}\|`
     and :math:`\|r_0\|/\|\mathrm{rhs}\|`. ``xs`` and ``bs`` are work arrays over every
-    level.
+    level, ``rs`` one over level 0.
     """
     n = sizes[0]
     pattern = indptr[:n + 1]
@@ -118,7 +118,7 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
     rz = 0.0
     while norm_r > target and iterations < maxiter:
         vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
-               colour_start, inverse, data, active, cinv, omega, xs, bs)
+               colour_start, inverse, data, active, cinv, omega, xs, bs, rs)
         # z = xs[:n], the preconditioned residual
         rz_new = dot(r, xs, n)
         beta = rz_new / rz if iterations > 0 else 0.0
