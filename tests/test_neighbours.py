@@ -36,3 +36,31 @@ def test_in_order_is_numpys_selection(grid):
     got = in_order(order, mask)
     assert got.dtype == np.int64 and np.array_equal(got, order[mask[order]])
     assert in_order(order, np.zeros(grid.n_cells, dtype=bool)).size == 0
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_face_table_is_every_same_level_leaf_one_step_along_an_axis(dim):
+    """Against the definition, by a dictionary of (level, position): a leaf of the same
+    level one lattice step away along one axis, else -1 (a coarser or finer leaf there,
+    or the box's edge; a level jump is in the grid)."""
+    levels = Levels.from_sizes(1.2, 0.05 if dim == 2 else 0.1, 0.2, 0.4, dim=dim)
+    if dim == 2:
+        grid = grid_for_shape(levels, lambda x, y: 0.7 - np.hypot(x, y), 0.2)
+    else:
+        grid = grid_for_shape(levels, lambda x, y, z: 0.7 - np.sqrt(x * x + y * y + z * z),
+                              0.2)
+    table = grid.face_neighbours
+    assert table.shape == (grid.n_cells, 2 * dim) and not table.flags.writeable
+    where = {(int(lev), *map(int, p)): c
+             for c, (lev, *p) in enumerate(zip(grid.level, *grid.position))}
+    expected = np.full_like(table, -1)
+    for c in range(grid.n_cells):
+        p = [int(q[c]) for q in grid.position]
+        for axis in range(dim):
+            for side, step in enumerate((-1, 1)):
+                q = list(p)
+                q[axis] += step
+                expected[c, 2 * axis + side] = where.get((int(grid.level[c]), *q), -1)
+    assert np.array_equal(table, expected)
+    assert np.count_nonzero(np.diff(grid.level) != 0) > 0  # the level jumps are there
+    assert (table >= 0).mean() > 0.8

@@ -27,29 +27,7 @@ symmetric weight gives :math:`-8\pi R` with no :math:`O(\varepsilon)` error.
 
 import numpy as np
 
-from ..core.jit import jit, unsigned
-
-
-@jit
-def _face_neighbours(indptr, indices, level, i, j, k, band):
-    """Per cell of ``band``, its six face neighbours of the same level in the order -x,
-    +x, -y, +y, -z, +z (-1 where there is none: a coarser or finer leaf, or the box)."""
-    nb = np.full((level.size, 6), -1, dtype=np.int64)
-    for c in range(level.size):
-        if not band[c]:
-            continue
-        for m in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
-            n = indices[m]
-            if level[n] != level[c]:
-                continue
-            di, dj, dk = i[n] - i[c], j[n] - j[c], k[n] - k[c]
-            if dj == 0 and dk == 0 and abs(di) == 1:
-                nb[c, (di + 1) // 2] = n
-            elif di == 0 and dk == 0 and abs(dj) == 1:
-                nb[c, 2 + (dj + 1) // 2] = n
-            elif di == 0 and dj == 0 and abs(dk) == 1:
-                nb[c, 4 + (dk + 1) // 2] = n
-    return nb
+from ..core.jit import jit
 
 
 @jit
@@ -68,8 +46,9 @@ def _edge(nb, band, c, first, second):
 @jit
 def curvature_sums(nb, level, d, band, finest, h, c_delta, phi):
     r""":math:`\sum\kappa_c\delta_c` and :math:`\sum\delta_c` (times :math:`h^3`) over the
-    finest cells whose 19-point stencil lies in ``band``; ``nb`` from
-    :func:`_face_neighbours`, ``d`` the distance of the profile, ``h`` the finest size."""
+    finest cells whose 19-point stencil lies in ``band``; ``nb`` the grid's
+    :attr:`~phasetumour.grid.tree.Tree.face_neighbours`, ``d`` the distance of the
+    profile, ``h`` the finest size."""
     total, weight = 0.0, 0.0
     for c in range(level.size):
         if not band[c] or level[c] != finest:
@@ -139,9 +118,7 @@ def mean_curvature_integral(grid, phi, epsilon, perimeter):
     phi = np.ascontiguousarray(phi, dtype=np.float64)
     band = np.abs(phi) < 1.0
     d = epsilon * np.arcsin(np.clip(phi, -1.0, 1.0))
-    nb = _face_neighbours(grid.stencil.indptr, grid.stencil.indices, grid.level,
-                          *grid.position, band)
-    total, weight = curvature_sums(nb, grid.level, d, band, grid.max_level,
+    total, weight = curvature_sums(grid.face_neighbours, grid.level, d, band, grid.max_level,
                                    2.0 * grid.box / 2**grid.max_level,
                                    2.0 / (np.pi * epsilon), phi)
     return perimeter * total / weight if weight > 0 else float("nan")

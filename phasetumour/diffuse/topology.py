@@ -25,23 +25,6 @@ NOT_FINEST = -(1 << 40)
 
 
 @jit
-def _sides(indptr, indices, level, i, j, c, out):
-    """``out``: the leaves of ``c``'s level west, east, south and north of leaf ``c``
-    (-1 where there is none), from one pass over its stencil row."""
-    for d in range(4):
-        out[d] = -1
-    for k in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
-        n = indices[k]
-        if level[n] != level[c]:
-            continue
-        di, dj = i[n] - i[c], j[n] - j[c]
-        if dj == 0 and (di == -1 or di == 1):
-            out[(di + 1) // 2] = n
-        elif di == 0 and (dj == -1 or dj == 1):
-            out[2 + (dj + 1) // 2] = n
-
-
-@jit
 def _gray(a, b, d, f):
     """Gray's count of one 2x2 block (lower left, lower right, upper left, upper right
     pixel in the tissue)."""
@@ -56,7 +39,7 @@ def _gray(a, b, d, f):
 
 
 @jit
-def euler_blocks(indptr, indices, level, i, j, phi, finest):
+def euler_blocks(indptr, indices, level, faces, phi, finest):
     """Gray's sum :math:`n_1 - n_3 + 2n_d` over the mixed 2x2 blocks of the finest
     lattice; ``NOT_FINEST`` if a tissue pixel next to the outside lacks one of its eight
     neighbours on the finest lattice (a coarser leaf there, or the box's edge).
@@ -64,11 +47,11 @@ def euler_blocks(indptr, indices, level, i, j, phi, finest):
     A mixed block holds a face between a tissue pixel and one outside, so it is one of
     the four blocks around a tissue pixel with a face neighbour outside: those are the
     blocks visited, each once. The eight neighbours of such a pixel come from three
-    stencil rows (its own, its west and its east neighbour's).
+    rows of ``faces`` (the grid's :attr:`~phasetumour.grid.tree.Tree.face_neighbours`:
+    its own, its west and its east neighbour's).
     """
     n_cells = level.size
     visited = np.zeros(n_cells, dtype=np.bool_)
-    centre, west, east = np.empty(4, np.int64), np.empty(4, np.int64), np.empty(4, np.int64)
     total = 0
     for c in range(n_cells):
         if not phi[c] > 0.0:
@@ -82,13 +65,10 @@ def euler_blocks(indptr, indices, level, i, j, phi, finest):
             continue
         if level[c] != finest:
             return NOT_FINEST
-        _sides(indptr, indices, level, i, j, c, centre)
-        w, e, s, n = centre[0], centre[1], centre[2], centre[3]
+        w, e, s, n = faces[c, 0], faces[c, 1], faces[c, 2], faces[c, 3]
         if w < 0 or e < 0 or s < 0 or n < 0:
             return NOT_FINEST
-        _sides(indptr, indices, level, i, j, w, west)
-        _sides(indptr, indices, level, i, j, e, east)
-        sw, nw, se, ne = west[2], west[3], east[2], east[3]
+        sw, nw, se, ne = faces[w, 2], faces[w, 3], faces[e, 2], faces[e, 3]
         if sw < 0 or nw < 0 or se < 0 or ne < 0:
             return NOT_FINEST
         # the blocks anchored (by their lower-left pixel) at c, w, s and sw
@@ -110,8 +90,9 @@ def euler_blocks(indptr, indices, level, i, j, phi, finest):
 def euler_characteristic(grid, phi):
     """Components minus holes of :math:`\\{\\varphi > 0\\}` (4-connected on the finest
     lattice, so a diagonal contact neither joins two components nor closes a hole)."""
-    total = euler_blocks(grid.stencil.indptr, grid.stencil.indices, grid.level, grid.i,
-                         grid.j, np.ascontiguousarray(phi, dtype=np.float64), grid.max_level)
+    total = euler_blocks(grid.stencil.indptr, grid.stencil.indices, grid.level,
+                         grid.face_neighbours, np.ascontiguousarray(phi, dtype=np.float64),
+                         grid.max_level)
     if total == NOT_FINEST:
         raise SimulationError("the diffuse interface has left the finest cells")
     if total % 4:

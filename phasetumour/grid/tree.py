@@ -131,6 +131,16 @@ class Tree:
         return mask
 
     @cached_property
+    def face_neighbours(self):
+        """Per leaf, the leaves of its level across its faces (:func:`~phasetumour.grid.
+        neighbours.face_table`), computed once per tree for the history row's stencils."""
+        from .neighbours import face_table
+
+        table = face_table(self.stencil, self.level, self.position)
+        table.flags.writeable = False
+        return table
+
+    @cached_property
     def by_colour(self):
         """The cells colour by colour (colour 0 first), each colour in Morton order."""
         order = np.argsort(small_keys(self.colour), kind="stable")
