@@ -47,3 +47,15 @@ def test_bulk_and_step_bounds():
     assert step_bound(EPS, b, alpha, COUPLINGS["consistent"]) == pytest.approx(0.5 * EPS**2 / b)
     with pytest.raises(ValueError, match="coupling must be one of 'consistent', 'paper', got 'x'"):
         coupling("x")
+
+
+def test_the_compiled_root_is_numpys_to_the_bit():
+    from phasetumour.diffuse.couplings import _root, scaled_root
+
+    rng = np.random.default_rng(4)
+    phi = np.clip(rng.normal(scale=0.8, size=5000), -1.0, 1.0)
+    phi[:3] = (-1.0, 1.0, 1.0 + 1e-16)  # the obstacles, and just past one
+    u = rng.normal(size=phi.size)
+    assert np.array_equal(scaled_root(phi, 1.0, u, 0.3), _root(phi) * u / 0.3)
+    assert np.array_equal(scaled_root(phi, 7.0), 7.0 * _root(phi))
+    assert scaled_root(phi, 1.0)[:2].tolist() == [0.0, 0.0]

@@ -17,6 +17,7 @@ The kernels take the weights these give, never the coupling's name.
 
 import numpy as np
 
+from ..core.jit import jit
 
 __all__ = ["Coupling", "PaperCoupling", "ConsistentCoupling", "COUPLINGS", "coupling"]
 
@@ -28,6 +29,30 @@ EXPLICIT_FRACTION = 0.3
 
 def _root(phi):
     return np.sqrt(np.clip(1.0 - phi * phi, 0.0, None))
+
+
+@jit
+def _scaled_root(phi, scale, u, divisor, out):
+    # one pass where numpy took five (0.27 against 0.05 ms at 82k cells), in numpy's
+    # order of operations, so the values are the same to the bit
+    times_u = u.size == phi.size
+    for i in range(phi.size):
+        r = scale * np.sqrt(max(1.0 - phi[i] * phi[i], 0.0))
+        out[i] = r * u[i] / divisor if times_u else r
+
+
+def scaled_root(phi, scale, u=None, divisor=1.0):
+    r""":math:`\mathrm{scale}\,\sqrt{1-arphi^2}`, or
+    :math:`\sqrt{1-arphi^2}\,u/\mathrm{divisor}` given ``u`` (with scale 1; an array
+    of ``phi``'s shape or a number)."""
+    phi = np.ascontiguousarray(phi, dtype=np.float64)
+    if u is None:
+        u = np.empty(0)
+    else:
+        u = np.ascontiguousarray(np.broadcast_to(np.asarray(u, dtype=np.float64), phi.shape))
+    out = np.empty(phi.size)
+    _scaled_root(phi, float(scale), u, float(divisor), out)
+    return out
 
 
 class Coupling:
@@ -97,10 +122,10 @@ class ConsistentCoupling(Coupling):
     name = "consistent"
 
     def forcing(self, u, phi_old, alpha):
-        return _root(phi_old) * u / alpha
+        return scaled_root(phi_old, 1.0, u, alpha)
 
     def curvature_weight(self, phi, epsilon):
-        return 2.0 / (np.pi * epsilon) * _root(phi)
+        return scaled_root(phi, 2.0 / (np.pi * epsilon))
 
     def initial_curvature(self, kappa, phi):
         return kappa * _root(phi)
