@@ -75,6 +75,12 @@ def fix_threads(count):
     fixed = count
 
 
+def query_workers():
+    """Threads for scipy's KD-tree queries: the kernels' own count, so that the tuner
+    and ``--threads`` hold for them too (a query's answer does not depend on it)."""
+    return numba.get_num_threads()
+
+
 @contextlib.contextmanager
 def threads(count):
     """The kernels on ``count`` threads inside the block, as before after it."""

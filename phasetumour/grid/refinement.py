@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..core.parallel import query_workers
 from .morton import morton_key
 from .neighbours import with_neighbours
 from .quadtree import cell_size, level_for
@@ -129,7 +130,8 @@ def phase_rules(levels, grid, phi, buffer):
         bound = np.sqrt(sum((c[sure] - near[:, a]) ** 2 for a, c in enumerate(centre)))
         sure[sure] = bound < reach - slack
         ask = ~sure
-        dist, found = band_tree.query(pts[ask], distance_upper_bound=reach)
+        dist, found = band_tree.query(pts[ask], distance_upper_bound=reach,
+                                      workers=query_workers())
         split = sure.copy()
         split[ask] = dist < reach
         witness[ask] = np.where(found < band_pts.shape[0], found, -1)
@@ -148,7 +150,8 @@ def phase_rules(levels, grid, phi, buffer):
             # A node holds an interior leaf iff that leaf's centre lies in it (asked of
             # the nodes not split yet: the others stay split either way).
             rest = ~split
-            dist, _ = inner_tree.query(pts[rest], p=np.inf, distance_upper_bound=h / 2)
+            dist, _ = inner_tree.query(pts[rest], p=np.inf, distance_upper_bound=h / 2,
+                                       workers=query_workers())
             split[rest] = dist < h / 2
         return split
     return rules
@@ -218,7 +221,8 @@ def fine_margin(grid, levels, reach=np.inf):
     coarse_h = grid.h[~fine]
     tree = cKDTree(np.column_stack([c[~fine] for c in grid.centre]))
     dist, idx = tree.query(np.column_stack([c[measured] for c in grid.centre]),
-                           distance_upper_bound=reach + coarse_h.max() / 2)
+                           distance_upper_bound=reach + coarse_h.max() / 2,
+                           workers=query_workers())
     found = idx < coarse_h.size
     cells = np.flatnonzero(measured)
     margin[cells[found]] = dist[found] - coarse_h[idx[found]] / 2
