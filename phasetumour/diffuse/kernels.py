@@ -187,26 +187,16 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
     return largest
 
 
-def _curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
-    for i in prange(phi.size):
-        if abs(phi[i]) < 1.0:
-            out[i] = (rate * (phi[i] - phi_old[i]) - forcing[i]) / b
-        else:
-            out[i] = kappa[i]
-
-
-_curvature_serial, _curvature_parallel = twin(_curvature_extension)
-
-
 @jit
 def curvature_extension(phi, phi_old, forcing, kappa, rate, b, out):
     r"""``out``: :math:`(\mathrm{rate}(\varphi - \varphi^n) - f)/b` where
     :math:`|\varphi| < 1`, ``kappa`` elsewhere (reference:
     :func:`phasetumour.diffuse.operators.curvature_extension`)."""
-    if phi.size >= PARALLEL_MIN:
-        _curvature_parallel(phi, phi_old, forcing, kappa, rate, b, out)
-    else:
-        _curvature_serial(phi, phi_old, forcing, kappa, rate, b, out)
+    for i in range(phi.size):
+        if abs(phi[i]) < 1.0:
+            out[i] = (rate * (phi[i] - phi_old[i]) - forcing[i]) / b
+        else:
+            out[i] = kappa[i]
 
 
 @jit

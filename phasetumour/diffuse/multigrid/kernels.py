@@ -11,10 +11,12 @@ the same levels (:func:`phasetumour.diffuse.multigrid.reference.as_pyamg`).
 
 A loop over :data:`~phasetumour.core.parallel.PARALLEL_MIN` cells or more runs on all
 threads (:func:`~phasetumour.core.parallel.twin`): a Gauss-Seidel sweep colour by colour
-(no two cells of a colour are neighbours), the residuals before the restriction, the
-interpolation, and the Galerkin sums coarse row by coarse row (each row gathers its own
-children's entries in increasing order). Each gives the same numbers to the bit on any
-number of threads.
+(no two cells of a colour are neighbours), the residuals before the restriction, and the
+Galerkin sums coarse row by coarse row (each row gathers its own children's entries in
+increasing order). Each gives the same numbers to the bit on any number of threads. The
+lighter passes (the permutations, the activity flags, the reciprocal diagonal, the
+interpolation) stay serial: each parallel loop adds about half a second to the first
+compilation, more than these gain.
 """
 
 import numpy as np
@@ -24,41 +26,24 @@ from ...core.jit import jit, unsigned
 from ...core.parallel import PARALLEL_MIN, twin
 
 
-def _gather(source, index, out):
-    for k in prange(out.size):
-        out[k] = source[unsigned(index[k])]
-
-
-def _scatter(source, index, out):
-    for k in prange(source.size):
-        out[unsigned(index[k])] = source[k]
-
-
-_gather_serial, _gather_parallel = twin(_gather)
-_scatter_serial, _scatter_parallel = twin(_scatter)
-
-
 @jit
 def gather(source, index, out):
     """``out[k] = source[index[k]]`` (numpy's fancy indexing takes three times longer)."""
-    if out.size >= PARALLEL_MIN:
-        _gather_parallel(source, index, out)
-    else:
-        _gather_serial(source, index, out)
+    for k in range(out.size):
+        out[k] = source[unsigned(index[k])]
 
 
 @jit
 def scatter(source, index, out):
     """``out[index[k]] = source[k]``."""
-    if source.size >= PARALLEL_MIN:
-        _scatter_parallel(source, index, out)
-    else:
-        _scatter_serial(source, index, out)
+    for k in range(source.size):
+        out[unsigned(index[k])] = source[k]
 
 
+@jit
 def _mark_active(indptr, indices, data, active, n):
     # a row is active unless it is the identity
-    for i in prange(n):
+    for i in range(n):
         flag = 0
         for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
             if indices[k] != i and data[k] != 0.0:
@@ -93,7 +78,6 @@ def _galerkin_rows(cell_offset, nnz_offset, indptr, child_ptr, children, entry_m
             data[unsigned(diagonal[c1 + I])] = 1.0
 
 
-_mark_active_serial, _mark_active_parallel = twin(_mark_active)
 _galerkin_rows_serial, _galerkin_rows_parallel = twin(_galerkin_rows)
 
 
@@ -106,10 +90,7 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, child_ptr, childre
     :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` restricted to active cells; a coarse
     cell without active children gets the identity row.
     """
-    if sizes[0] >= PARALLEL_MIN:
-        _mark_active_parallel(indptr, indices, data, active, sizes[0])
-    else:
-        _mark_active_serial(indptr, indices, data, active, sizes[0])
+    _mark_active(indptr, indices, data, active, sizes[0])
     if not coarse:
         return
     for lev in range(sizes.size - 1):
@@ -135,22 +116,12 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
     return np.linalg.inv(dense)
 
 
-def _inverse_diagonal(diagonal, data, out, count):
-    for c in prange(count):
-        out[c] = 1.0 / data[unsigned(diagonal[c])]
-
-
-_inverse_diagonal_serial, _inverse_diagonal_parallel = twin(_inverse_diagonal)
-
-
 @jit
 def inverse_diagonal(diagonal, data, out, count):
     """``out``: the reciprocal of the diagonal of the first ``count`` cells of all levels
     (``diagonal``: the stored entry of each cell's diagonal)."""
-    if count >= PARALLEL_MIN:
-        _inverse_diagonal_parallel(diagonal, data, out, count)
-    else:
-        _inverse_diagonal_serial(diagonal, data, out, count)
+    for c in range(count):
+        out[c] = 1.0 / data[unsigned(diagonal[c])]
 
 
 def _relax(indptr, indices, data, inverse, p0, e0, c0, active, x, b, start, stop):
@@ -175,15 +146,8 @@ def _residuals(indptr, indices, data, p0, e0, c0, active, x, b, out, count):
         out[i] = r
 
 
-def _interpolate(aggregate, c0, c1, active, x, n):
-    for i in prange(n):
-        if active[c0 + i]:
-            x[c0 + i] += x[c1 + aggregate[c0 + i]]
-
-
 _relax_serial, _relax_parallel = twin(_relax)
 _residuals_serial, _residuals_parallel = twin(_residuals)
-_interpolate_serial, _interpolate_parallel = twin(_interpolate)
 
 
 @jit
@@ -250,10 +214,9 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_pt
     for lev in range(last - 1, -1, -1):
         c0, c1 = cell_offset[lev], cell_offset[lev + 1]
         n = sizes[lev]
-        if n >= PARALLEL_MIN:
-            _interpolate_parallel(aggregate, c0, c1, active, x, n)
-        else:
-            _interpolate_serial(aggregate, c0, c1, active, x, n)
+        for i in range(n):
+            if active[c0 + i]:
+                x[c0 + i] += x[c1 + aggregate[c0 + i]]
         _gauss_seidel(indptr, indices, data, inverse, c0 + lev, nnz_offset[lev], c0,
                       colour_start[colour_ptr[lev]:colour_ptr[lev + 1]], active, x, b,
                       False)

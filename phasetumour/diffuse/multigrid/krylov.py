@@ -43,14 +43,8 @@ def _update(u, r, p, q, a, copy, n, partial):
         partial[blk] = s
 
 
-def _direction(z, p, beta, n):
-    for i in prange(n):
-        p[i] = z[i] + beta * p[i]
-
-
 _product_serial, _product_parallel = twin(_product)
 _update_serial, _update_parallel = twin(_update)
-_direction_serial, _direction_parallel = twin(_direction)
 
 
 @jit
@@ -122,10 +116,8 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
         # z = xs[:n], the preconditioned residual
         rz_new = dot(r, xs, n)
         beta = rz_new / rz if iterations > 0 else 0.0
-        if n >= PARALLEL_MIN:
-            _direction_parallel(xs, p, beta, n)
-        else:
-            _direction_serial(xs, p, beta, n)
+        for i in range(n):
+            p[i] = xs[i] + beta * p[i]
         rz = rz_new
         a = rz / product_dot(pattern, indices, data, active, p, q, n)
         norm_r = _step(u, r, p, q, a, bs, n)  # and bs = r, the next cycle's input
