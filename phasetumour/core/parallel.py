@@ -107,8 +107,10 @@ def twin(func):
 def pool_started():
     """Whether numba has started its threads in this process (after which a fork may
     not use them: GNU OpenMP does not survive a fork)."""
-    from numba.np.ufunc import parallel
-    return bool(getattr(parallel, "_is_initialized", True))
+    from numba.np.ufunc import parallel as numba_parallel
+
+    # private to numba (tests/test_sweep.py notices a rename); unknown counts as started
+    return bool(getattr(numba_parallel, "_is_initialized", True))
 
 
 class ThreadTuner:

@@ -15,8 +15,10 @@ Three measurements, in one invocation so that their timings compare:
    and the buffer of fine cells kept): cells, milliseconds per step and the fitted
    exponent p of time ~ cells^p.
 
-A step's time includes its diagnostics (the history row every run writes). Timings are
-only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
+A step's time includes its diagnostics (the history row every run writes). The steps run
+as a run's do, with the thread tuner (:class:`~phasetumour.core.parallel.ThreadTuner`;
+``thread_choices`` in the JSON says where it switched, and ``--threads N`` fixes the
+count). Timings are only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
 """
 
 import json
