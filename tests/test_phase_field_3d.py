@@ -181,3 +181,25 @@ def test_mass_balance_of_the_oblate_spheroid():
     gained = volume[-1] - volume[0]
     assert gained > 2.0
     assert np.trapezoid(rhs, t) == pytest.approx(gained, rel=0.02)
+
+
+@pytest.mark.skipif(__import__("numba").config.NUMBA_NUM_THREADS < 2,
+                    reason="one core: nothing to share")
+def test_octree_steps_are_the_same_to_the_bit_on_one_thread_and_two():
+    """The octree's colours (greedy on its stencil) let the sweeps run in parallel as in
+    the plane: three coupled steps on one thread and on two give the same fields."""
+    from phasetumour.core.parallel import PARALLEL_MIN, threads
+
+    model = Model(Q=1.0, alpha=1.0, beta=0.1, gamma=0.0)
+    results = []
+    for count in (1, 2):
+        with threads(count):
+            stepper = _stepper(0.15, 0.05, model)
+            state = stepper.initial_state()
+            band = np.abs(state.phi) < 1
+            assert np.bincount(state.grid.colour[band]).max() >= PARALLEL_MIN
+            for _ in range(3):
+                stepper.step(state)
+            results.append((state.phi.copy(), state.u.copy(), state.kappa_tilde.copy()))
+    for one, two in zip(*results):
+        assert np.array_equal(one, two)
