@@ -557,3 +557,9 @@ def test_threads_fixes_the_count(tmp_path, scenario, monkeypatch):
         assert main(["run", str(scenario), "--quiet", "--threads", "1", "--t-end", "0.02",
                      "--out", str(tmp_path / "o")]) == 0
         assert parallel.fixed == 1 and numba.get_num_threads() == 1
+
+
+@pytest.mark.parametrize("value", ["0", "-3", "two"])
+def test_a_bad_numba_thread_count_is_one_line(capsys, monkeypatch, value):
+    monkeypatch.setenv("NUMBA_NUM_THREADS", value)
+    refuse(capsys, ["list"], "NUMBA_NUM_THREADS", repr(value))

@@ -416,8 +416,22 @@ def _graphics(name):
     return command
 
 
+def _check_environment():
+    """Refuse a thread count numba would crash on, before numba is imported."""
+    value = os.environ.get("NUMBA_NUM_THREADS")
+    if value is None:
+        return
+    try:
+        ok = int(value) >= 1
+    except ValueError:
+        ok = False
+    if not ok:
+        raise UserError(f"NUMBA_NUM_THREADS: must be a positive integer, got {value!r}")
+
+
 def main(argv=None):
     try:
+        _check_environment()
         args = build_parser().parse_args(argv)
         if getattr(args, "threads", None) is not None:
             from ..core.parallel import fix_threads
