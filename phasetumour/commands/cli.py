@@ -19,6 +19,7 @@ from ..core.errors import UserError
 from ..core.outputs import output_directory
 from ..core.paths import SHIPPED_RUNS, scenario_path
 from ..core.solvers import get, names, solvers
+from .threads import add_threads_option, apply_threads, check_environment
 
 EXIT_USER_ERROR = 2
 
@@ -233,27 +234,6 @@ def cmd_bench(args):
         return 1
 
 
-def _thread_count(value):
-    """``--threads N``: an integer from 1 to numba's pool."""
-    import numba
-
-    most = numba.config.NUMBA_NUM_THREADS
-    try:
-        count = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer, got {value!r}") from None
-    if not 1 <= count <= most:
-        raise argparse.ArgumentTypeError(
-            f"must lie in 1..{most} (NUMBA_NUM_THREADS = {most}), got {count}")
-    return count
-
-
-def _add_threads(parser):
-    parser.add_argument("--threads", type=_thread_count, metavar="N",
-                        help="run the compiled kernels on N threads (default: all cores, "
-                             "one while another process holds a core)")
-
-
 def build_parser():
     parser = _Parser(prog="phasetumour",
                      description="Simulate the Eyles-King-Styles tissue-growth model.")
@@ -272,7 +252,7 @@ def build_parser():
     run.add_argument("--solver", choices=names(),
                      help="override the scenario's solver")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
-    _add_threads(run)
+    add_threads_option(run)
     run.set_defaults(func=cmd_run)
 
     lst = sub.add_parser("list", help="the scenarios in runs/ with their descriptions")
@@ -309,7 +289,7 @@ def build_parser():
                        help="model time (phase field: default 0.5; parametric: each "
                             "case's, 0.5 and 1)")
     bench.add_argument("--quiet", action="store_true", help="no progress bars")
-    _add_threads(bench)
+    add_threads_option(bench)
     bench.add_argument("--plot", metavar="FILE.png",
                        help="phase field: also draw the cost against cells and the split")
     bench.set_defaults(func=cmd_bench)
@@ -416,27 +396,11 @@ def _graphics(name):
     return command
 
 
-def _check_environment():
-    """Refuse a thread count numba would crash on, before numba is imported."""
-    value = os.environ.get("NUMBA_NUM_THREADS")
-    if value is None:
-        return
-    try:
-        ok = int(value) >= 1
-    except ValueError:
-        ok = False
-    if not ok:
-        raise UserError(f"NUMBA_NUM_THREADS: must be a positive integer, got {value!r}")
-
-
 def main(argv=None):
     try:
-        _check_environment()
+        check_environment()
         args = build_parser().parse_args(argv)
-        if getattr(args, "threads", None) is not None:
-            from ..core.parallel import fix_threads
-
-            fix_threads(args.threads)  # the tuner then leaves the count alone
+        apply_threads(args)
         return args.func(args)
     except UserError as exc:
         # Library messages (HDF5's among them) may span lines: the user gets one.
