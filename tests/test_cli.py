@@ -557,6 +557,10 @@ def test_threads_fixes_the_count(tmp_path, scenario, monkeypatch):
         assert main(["run", str(scenario), "--quiet", "--threads", "1", "--t-end", "0.02",
                      "--out", str(tmp_path / "o")]) == 0
         assert parallel.fixed == 1 and numba.get_num_threads() == 1
+        # a later command of the same process without --threads is tuned again
+        assert main(["list"]) == 0
+        assert parallel.fixed is None
+        assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS
 
 
 @pytest.mark.parametrize("value", ["0", "-3", "two"])

@@ -59,3 +59,7 @@ def test_the_compiled_root_is_numpys_to_the_bit():
     assert np.array_equal(scaled_root(phi, 1.0, u, 0.3), _root(phi) * u / 0.3)
     assert np.array_equal(scaled_root(phi, 7.0), 7.0 * _root(phi))
     assert scaled_root(phi, 1.0)[:2].tolist() == [0.0, 0.0]
+    # a number for u, as the profile tests pass it, and a 2D phi keep numpy's values
+    assert np.array_equal(scaled_root(phi, 1.0, 0.37, 0.1), _root(phi) * 0.37 / 0.1)
+    grid = phi[:4000].reshape(40, 100)
+    assert np.array_equal(scaled_root(grid, 2.0), 2.0 * _root(grid))

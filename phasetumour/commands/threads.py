@@ -9,9 +9,11 @@ from ..core.errors import UserError
 
 
 def check_environment():
-    """Refuse a ``NUMBA_NUM_THREADS`` numba would crash on (0, -3, ``two``) in one line."""
+    """Refuse, in one line, a ``NUMBA_NUM_THREADS`` that is not a positive integer:
+    numba stops with a traceback on 0 or -3, and on text (``two``) only warns, in
+    several lines, and takes its default. An empty value is no value, as for numba."""
     value = os.environ.get("NUMBA_NUM_THREADS")
-    if value is None:
+    if value is None or not value.strip():
         return
     try:
         ok = int(value) >= 1
@@ -43,8 +45,11 @@ def add_threads_option(parser):
 
 
 def apply_threads(args):
-    """Fix the count a command was given (the tuner then leaves it alone)."""
-    if getattr(args, "threads", None) is not None:
-        from ..core.parallel import fix_threads
+    """Fix the count a command was given (the tuner then leaves it alone), or release
+    one an earlier command of this process fixed."""
+    from ..core import parallel
 
-        fix_threads(args.threads)
+    if getattr(args, "threads", None) is not None:
+        parallel.fix_threads(args.threads)
+    elif parallel.fixed is not None:
+        parallel.release_threads()

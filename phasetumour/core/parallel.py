@@ -75,6 +75,13 @@ def fix_threads(count):
     fixed = count
 
 
+def release_threads():
+    """Undo :func:`fix_threads`: all of numba's threads, tuned again."""
+    global fixed
+    fixed = None
+    set_threads(numba.config.NUMBA_NUM_THREADS)
+
+
 def query_workers():
     """Threads for scipy's KD-tree queries: the kernels' own count, so that the tuner
     and ``--threads`` hold for them too (a query's answer does not depend on it)."""

@@ -42,17 +42,19 @@ def _scaled_root(phi, scale, u, divisor, out):
 
 
 def scaled_root(phi, scale, u=None, divisor=1.0):
-    r""":math:`\mathrm{scale}\,\sqrt{1-arphi^2}`, or
-    :math:`\sqrt{1-arphi^2}\,u/\mathrm{divisor}` given ``u`` (with scale 1; an array
-    of ``phi``'s shape or a number)."""
-    phi = np.ascontiguousarray(phi, dtype=np.float64)
+    r""":math:`\mathrm{scale}\,\sqrt{1-\varphi^2}`, or
+    :math:`\sqrt{1-\varphi^2}\,u/\mathrm{divisor}` given ``u`` (with scale 1; an array
+    of ``phi``'s shape or a number), in ``phi``'s shape."""
+    phi = np.asarray(phi, dtype=np.float64)
+    flat = np.ascontiguousarray(phi.ravel())
     if u is None:
         u = np.empty(0)
     else:
-        u = np.ascontiguousarray(np.broadcast_to(np.asarray(u, dtype=np.float64), phi.shape))
-    out = np.empty(phi.size)
-    _scaled_root(phi, float(scale), u, float(divisor), out)
-    return out
+        u = np.ascontiguousarray(np.broadcast_to(np.asarray(u, dtype=np.float64),
+                                                 phi.shape).ravel())
+    out = np.empty(flat.size)
+    _scaled_root(flat, float(scale), u, float(divisor), out)
+    return out.reshape(phi.shape)
 
 
 class Coupling:
