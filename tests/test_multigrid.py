@@ -8,7 +8,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from phasetumour.core.parallel import BLOCK, PARALLEL_MIN, dot, threads
-from phasetumour.diffuse.multigrid import Multigrid, as_pyamg
+from phasetumour.diffuse.multigrid import as_pyamg
 from phasetumour.diffuse.phasefield import initial_phi
 from phasetumour.diffuse.pressure import PressureSolver
 from phasetumour.grid.refinement import Levels, grid_for_shape

@@ -23,7 +23,6 @@ count). Timings are only comparable within one invocation; set OPENBLAS_NUM_THRE
 
 import json
 import time
-from pathlib import Path
 
 import numpy as np
 
