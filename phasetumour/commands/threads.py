@@ -25,16 +25,16 @@ def check_environment():
 
 def thread_count(value):
     """``--threads N``: an integer from 1 to numba's pool."""
-    import numba
+    from ..core.parallel import check_thread_count
 
-    most = numba.config.NUMBA_NUM_THREADS
     try:
         count = int(value)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be an integer, got {value!r}") from None
-    if not 1 <= count <= most:
-        raise argparse.ArgumentTypeError(
-            f"must lie in 1..{most} (NUMBA_NUM_THREADS = {most}), got {count}")
+    try:
+        check_thread_count(count)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
     return count
 
 

@@ -63,14 +63,18 @@ def set_threads(count):
     numba.set_num_threads(max(1, min(int(count), numba.config.NUMBA_NUM_THREADS)))
 
 
-def fix_threads(count):
-    """The kernels on exactly ``count`` threads for the rest of the process, whatever
-    the machine's load (``--threads``); a ``ValueError`` names a count outside 1 to
-    numba's pool (``NUMBA_NUM_THREADS``)."""
-    global fixed
+def check_thread_count(count):
+    """``ValueError`` naming a count outside 1 to numba's pool (``NUMBA_NUM_THREADS``)."""
     most = numba.config.NUMBA_NUM_THREADS
     if not 1 <= count <= most:
         raise ValueError(f"must lie in 1..{most} (NUMBA_NUM_THREADS = {most}), got {count}")
+
+
+def fix_threads(count):
+    """The kernels on exactly ``count`` threads for the rest of the process, whatever
+    the machine's load (``--threads``); see :func:`check_thread_count`."""
+    global fixed
+    check_thread_count(count)
     set_threads(count)
     fixed = count
 

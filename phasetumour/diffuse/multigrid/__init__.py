@@ -78,7 +78,8 @@ class Multigrid:
     def _cycle(self):
         """The arrays every cycle takes, in the kernels' order."""
         h = self.hierarchy
-        return (*self.pattern, h.colour_ptr, h.colour_start, self.inverse, self.data, self.active, self.coarse_inverse, self.omega)
+        return (*self.pattern, h.colour_ptr, h.colour_start, self.inverse, self.data,
+                self.active, self.coarse_inverse, self.omega)
 
     def vcycle(self, b):
         """One V-cycle from zero on ``b`` (the preconditioner), as a new array."""

@@ -81,8 +81,6 @@ class TreeHierarchy:
     entry_map : ndarray of int64
         For each stored entry of every level but the last, the stored entry of the
         next level it is summed into.
-    last_colour : ndarray of int64
-        Per level, the first cell of its last colour.
     colour_ptr, colour_start : ndarray of int64
         Where each colour of each level starts: level ``l``'s colours are the cells
         between consecutive entries of ``colour_start[colour_ptr[l]:colour_ptr[l + 1]]``
@@ -109,7 +107,6 @@ class TreeHierarchy:
     indices: np.ndarray
     aggregate: np.ndarray
     entry_map: np.ndarray
-    last_colour: np.ndarray
     colour_ptr: np.ndarray
     colour_start: np.ndarray
     child_ptr: np.ndarray
@@ -121,6 +118,11 @@ class TreeHierarchy:
     @property
     def n_levels(self):
         return self.sizes.size
+
+    @property
+    def last_colour(self):
+        """Per level, the first cell of its last colour."""
+        return self.colour_start[self.colour_ptr[1:] - 2]
 
     def level_pattern(self, level):
         """(indptr, indices) of one level, local to it."""
@@ -263,7 +265,6 @@ def build_hierarchy(grid, max_coarse=64):
         indices=np.concatenate(indices).astype(np.int32),
         aggregate=np.concatenate(aggregates) if aggregates else empty,
         entry_map=np.concatenate(maps) if maps else empty,
-        last_colour=np.array([c[-2] for c in colour_starts], dtype=np.int64),
         colour_ptr=np.concatenate([[0], np.cumsum([c.size for c in colour_starts])]).astype(np.int64),
         colour_start=np.concatenate(colour_starts).astype(np.int64),
         child_ptr=np.concatenate(child_ptrs).astype(np.int64) if child_ptrs else empty,
