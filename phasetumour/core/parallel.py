@@ -103,32 +103,16 @@ def threads(count):
         numba.set_num_threads(before)
 
 
-def _renamed(func, suffix):
-    # a copy of func under its own name, so that numba caches it apart
-    copy = types.FunctionType(func.__code__, func.__globals__, func.__name__ + suffix,
-                              func.__defaults__, func.__closure__)
-    copy.__qualname__ = func.__qualname__ + suffix
-    copy.__module__, copy.__doc__ = func.__module__, func.__doc__
-    return copy
-
-
 def twin(func):
-    """``func``, whose loops are ``prange``, compiled twice, on the calling thread (where
-    ``prange`` is ``range``) and on all threads, behind one compiled function whose first
-    argument is the loop's length: ``twin(f)(size, *args)`` runs ``f(*args)`` on all
-    threads when ``size`` is at least :data:`PARALLEL_MIN`."""
+    """``func``, whose loops are ``prange``, compiled twice: on the calling thread (where
+    ``prange`` is ``range``) and on all threads. Two functions, so that numba caches
+    each under its own name."""
     serial = jit(func)
-    parallel = jit(_renamed(func, "_parallel"), parallel=True)
-
-    def either(size, *args):
-        if size >= PARALLEL_MIN:
-            parallel(*args)
-        else:
-            serial(*args)
-
-    either.__module__ = func.__module__
-    either.__name__ = either.__qualname__ = func.__name__ + "_by_size"
-    return jit(either)
+    copy = types.FunctionType(func.__code__, func.__globals__, func.__name__ + "_parallel",
+                              func.__defaults__, func.__closure__)
+    copy.__qualname__ = func.__qualname__ + "_parallel"
+    copy.__module__, copy.__doc__ = func.__module__, func.__doc__
+    return serial, jit(copy, parallel=True)
 
 
 def pool_started():
@@ -214,14 +198,17 @@ def _block_dots(a, b, n, partial):
         partial[blk] = s
 
 
-_block_dots_by_size = twin(_block_dots)
+_block_dots_serial, _block_dots_parallel = twin(_block_dots)
 
 
 @jit
 def dot(a, b, n):
     r""":math:`\sum_{i<n} a_i b_i`, block by block (the same on any number of threads)."""
     partial = np.empty(n_blocks(n))
-    _block_dots_by_size(n, a, b, n, partial)
+    if n < PARALLEL_MIN:
+        _block_dots_serial(a, b, n, partial)
+    else:
+        _block_dots_parallel(a, b, n, partial)
     s = 0.0
     for blk in range(partial.size):
         s += partial[blk]

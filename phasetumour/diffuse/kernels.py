@@ -8,7 +8,7 @@ import numpy as np
 from numba import prange
 
 from ..core.jit import jit, unsigned
-from ..core.parallel import BLOCK, n_blocks, twin
+from ..core.parallel import BLOCK, PARALLEL_MIN, n_blocks, twin
 
 
 def _assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
@@ -35,7 +35,7 @@ def _assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, al
             rhs[i] = 0.0
 
 
-_assemble_by_size = twin(_assemble_pressure)
+_assemble_serial, _assemble_parallel = twin(_assemble_pressure)
 
 
 @jit
@@ -57,8 +57,12 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alp
     zero right-hand side, so the pattern never changes and the matrix stays SPD. The
     rows are filled on all threads when there are ``PARALLEL_MIN`` of them.
     """
-    _assemble_by_size(indptr.size - 1, indptr, indices, weight, diag, area, phi, kappa, w,
-                      Q, alpha, beta, epsilon, data, rhs)
+    args = (indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta, epsilon,
+            data, rhs)
+    if indptr.size - 1 >= PARALLEL_MIN:
+        _assemble_parallel(*args)
+    else:
+        _assemble_serial(*args)
 
 
 @jit
@@ -106,8 +110,8 @@ def _complementarity(indptr, indices, weight, source, inverse, diffusion, phi, r
         partial[blk] = largest
 
 
-_relax_rows_by_size = twin(_relax_rows)
-_complementarity_by_size = twin(_complementarity)
+_relax_rows_serial, _relax_rows_parallel = twin(_relax_rows)
+_complementarity_serial, _complementarity_parallel = twin(_complementarity)
 
 
 @jit
@@ -142,8 +146,12 @@ def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omeg
         for c in range(starts.size - 1):
             start, stop = starts[c], starts[c + 1]
             partial = np.empty(n_blocks(stop - start))
-            _relax_rows_by_size(stop - start, indptr, indices, weight, source, inverse,
-                                diffusion, omega, rows, start, stop, phi, partial)
+            if stop - start >= PARALLEL_MIN:
+                _relax_rows_parallel(indptr, indices, weight, source, inverse, diffusion,
+                                     omega, rows, start, stop, phi, partial)
+            else:
+                _relax_rows_serial(indptr, indices, weight, source, inverse, diffusion,
+                                   omega, rows, start, stop, phi, partial)
             for blk in range(partial.size):
                 change = max(change, partial[blk])
         sweeps = sweep + 1
@@ -167,8 +175,12 @@ def complementarity(indptr, indices, weight, source, inverse, diffusion, phi, re
     """
     n = indptr.size - 1
     partial = np.empty(n_blocks(n))
-    _complementarity_by_size(n, indptr, indices, weight, source, inverse, diffusion, phi,
-                             residual, partial)
+    if n >= PARALLEL_MIN:
+        _complementarity_parallel(indptr, indices, weight, source, inverse, diffusion, phi,
+                                  residual, partial)
+    else:
+        _complementarity_serial(indptr, indices, weight, source, inverse, diffusion, phi,
+                                residual, partial)
     largest = 0.0
     for blk in range(partial.size):
         largest = max(largest, partial[blk])

@@ -23,7 +23,7 @@ import numpy as np
 from numba import prange
 
 from ...core.jit import jit, unsigned
-from ...core.parallel import twin
+from ...core.parallel import PARALLEL_MIN, twin
 
 
 @jit
@@ -78,7 +78,7 @@ def _galerkin_rows(cell_offset, nnz_offset, indptr, child_ptr, children, entry_m
             data[unsigned(diagonal[c1 + I])] = 1.0
 
 
-_galerkin_rows_by_size = twin(_galerkin_rows)
+_galerkin_rows_serial, _galerkin_rows_parallel = twin(_galerkin_rows)
 
 
 @jit
@@ -94,8 +94,12 @@ def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, child_ptr, childre
     if not coarse:
         return
     for lev in range(sizes.size - 1):
-        _galerkin_rows_by_size(sizes[lev + 1], cell_offset, nnz_offset, indptr, child_ptr,
-                               children, entry_map, diagonal, data, active, lev)
+        if sizes[lev + 1] >= PARALLEL_MIN:
+            _galerkin_rows_parallel(cell_offset, nnz_offset, indptr, child_ptr, children,
+                                    entry_map, diagonal, data, active, lev)
+        else:
+            _galerkin_rows_serial(cell_offset, nnz_offset, indptr, child_ptr, children,
+                                  entry_map, diagonal, data, active, lev)
 
 
 @jit
@@ -142,8 +146,8 @@ def _residuals(indptr, indices, data, p0, e0, c0, active, x, b, out, count):
         out[i] = r
 
 
-_relax_by_size = twin(_relax)
-_residuals_by_size = twin(_residuals)
+_relax_serial, _relax_parallel = twin(_relax)
+_residuals_serial, _residuals_parallel = twin(_residuals)
 
 
 @jit
@@ -155,8 +159,12 @@ def _gauss_seidel(indptr, indices, data, inverse, p0, e0, c0, starts, active, x,
     for step in range(n_colours):
         c = step if forward else n_colours - 1 - step
         start, stop = starts[c], starts[c + 1]
-        _relax_by_size(stop - start, indptr, indices, data, inverse, p0, e0, c0, active,
-                       x, b, start, stop)
+        if stop - start >= PARALLEL_MIN:
+            _relax_parallel(indptr, indices, data, inverse, p0, e0, c0, active, x, b,
+                            start, stop)
+        else:
+            _relax_serial(indptr, indices, data, inverse, p0, e0, c0, active, x, b,
+                          start, stop)
 
 
 @jit
@@ -186,8 +194,12 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_pt
         # the last colour's equations hold exactly after the forward sweep: only the
         # others' residuals are restricted, each added to its coarse cell in order
         count = starts[-2]
-        _residuals_by_size(count, indptr, indices, data, p0, e0, c0, active, x, b,
-                           residual, count)
+        if count >= PARALLEL_MIN:
+            _residuals_parallel(indptr, indices, data, p0, e0, c0, active, x, b,
+                                residual, count)
+        else:
+            _residuals_serial(indptr, indices, data, p0, e0, c0, active, x, b, residual,
+                              count)
         b[c1:c1 + nc] = 0.0
         for i in range(count):
             if active[c0 + i]:

@@ -11,7 +11,7 @@ import numpy as np
 from numba import prange
 
 from ...core.jit import jit, unsigned
-from ...core.parallel import BLOCK, dot, n_blocks, twin
+from ...core.parallel import BLOCK, PARALLEL_MIN, dot, n_blocks, twin
 from .kernels import vcycle
 
 
@@ -43,8 +43,8 @@ def _update(u, r, p, q, a, copy, n, partial):
         partial[blk] = s
 
 
-_product_by_size = twin(_product)
-_update_by_size = twin(_update)
+_product_serial, _product_parallel = twin(_product)
+_update_serial, _update_parallel = twin(_update)
 
 
 @jit
@@ -60,14 +60,20 @@ def product_dot(indptr, indices, data, active, x, y, n):
     """``y = A x`` on level 0 (``active`` rows; the others are the identity), and
     :math:`x\\cdot y` added block by block."""
     partial = np.empty(n_blocks(n))
-    _product_by_size(n, indptr, indices, data, active, x, y, n, partial)
+    if n >= PARALLEL_MIN:
+        _product_parallel(indptr, indices, data, active, x, y, n, partial)
+    else:
+        _product_serial(indptr, indices, data, active, x, y, n, partial)
     return _total(partial)
 
 
 @jit
 def _step(u, r, p, q, a, copy, n):
     partial = np.empty(n_blocks(n))
-    _update_by_size(n, u, r, p, q, a, copy, n, partial)
+    if n >= PARALLEL_MIN:
+        _update_parallel(u, r, p, q, a, copy, n, partial)
+    else:
+        _update_serial(u, r, p, q, a, copy, n, partial)
     return _total(partial)
 
 
