@@ -34,6 +34,27 @@ def problem():
     return pressure_problem(0.05)
 
 
+def test_the_solve_assembles_level_0_in_place_as_the_grid_order_matrix_gathered(problem):
+    """The solve writes the matrix straight into the multigrid's finest level, with its
+    activity flags and reciprocal diagonal: to the bit what the grid-order assembly
+    gives once gathered by refresh(), and solver.matrix gives that matrix back."""
+    grid, solver, A, b = problem
+    mg, h = solver.multigrid, solver.multigrid.hierarchy
+    n, nnz = grid.n_cells, h.nnz_offset[1]
+    gathered = mg.data[:nnz].copy(), mg.active[:n].copy(), mg.inverse[:n].copy()
+    fresh = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, tol=1e-10)
+    fresh.set_grid(grid)
+    phi = initial_phi(0.9 - np.hypot(grid.x / 1.2, grid.y), EPS)
+    kappa = np.random.default_rng(2).normal(size=n)
+    fresh._assemble_level0(phi, kappa)
+    for name, expected, got in zip(("values", "active", "inverse"), gathered,
+                                   fresh.multigrid.level0()):
+        assert np.array_equal(got, expected), name
+    assert np.array_equal(fresh._rhs0, b[h.permutation])
+    assert (fresh.matrix != A).nnz == 0
+    assert 0 < gathered[1].sum() < n
+
+
 def test_coarse_levels_are_galerkin_products_on_the_active_cells(problem):
     grid, solver, A, _ = problem
     mg = solver.multigrid

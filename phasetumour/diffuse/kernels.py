@@ -12,27 +12,34 @@ from ..core.parallel import BLOCK, PARALLEL_MIN, n_blocks, twin
 
 
 def _assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
-                       epsilon, data, rhs):
+                       epsilon, row, entry, data, rhs, active, inverse):
+    # grid cell i's equation goes to row[i], its stored entry k to entry[k]
     n = indptr.size - 1
     c_delta = 2.0 / (np.pi * epsilon)
     for i in prange(n):
         zi = 0.5 * (1.0 + phi[i])
         total = 0.0
+        flag = 0
         for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
             j = indices[k]
             if j == i:
                 continue
             c = 0.5 * (zi + 0.5 * (1.0 + phi[unsigned(j)])) * weight[k]
-            data[k] = -c
+            data[unsigned(entry[k])] = -c
             total += c
+            if c != 0.0:
+                flag = 1
         d = c_delta * (1.0 - phi[i] * phi[i])
         total += area[i] * d / alpha
+        r = unsigned(row[i])
         if total > 0.0:
-            data[diag[i]] = total
-            rhs[i] = area[i] * (d * Q - beta * w[i] * kappa[i] - zi)
+            rhs[r] = area[i] * (d * Q - beta * w[i] * kappa[i] - zi)
         else:
-            data[diag[i]] = 1.0
-            rhs[i] = 0.0
+            total = 1.0
+            rhs[r] = 0.0
+        data[unsigned(entry[diag[i]])] = total
+        active[r] = flag
+        inverse[r] = 1.0 / total
 
 
 _assemble_serial, _assemble_parallel = twin(_assemble_pressure)
@@ -40,7 +47,7 @@ _assemble_serial, _assemble_parallel = twin(_assemble_pressure)
 
 @jit
 def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta,
-                      epsilon, data, rhs):
+                      epsilon, row, entry, data, rhs, active, inverse):
     r"""Fill the diffuse-domain Robin matrix and right-hand side (``equation_phase_FEM_u``).
 
     Row :math:`i` of the finite-volume form of
@@ -52,13 +59,20 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alp
 
     with :math:`\zeta_f` the mean of the two cells and the curvature weight ``w`` given
     per cell by the coupling (:mod:`phasetumour.diffuse.couplings`). A row that is
-    identically zero (the
-    cell and all its neighbours have :math:`\varphi = -1`) becomes the identity with a
-    zero right-hand side, so the pattern never changes and the matrix stays SPD. The
-    rows are filled on all threads when there are ``PARALLEL_MIN`` of them.
+    identically zero (the cell and all its neighbours have :math:`\varphi = -1`)
+    becomes the identity with a zero right-hand side, so the pattern never changes and
+    the matrix stays SPD.
+
+    The equation of grid cell ``i`` is stored as row ``row[i]``, its stencil entry ``k``
+    as ``data[entry[k]]`` (the identity maps give the grid's own CSR order; the
+    multigrid's level-0 maps, :class:`~phasetumour.diffuse.multigrid.TreeHierarchy`,
+    fill its finest level without a second pass). Per row, ``active`` is 1 where an
+    off-diagonal entry is non-zero (the rows the multigrid solves) and ``inverse`` is
+    the reciprocal diagonal. The rows are filled on all threads when there are
+    ``PARALLEL_MIN`` of them.
     """
     args = (indptr, indices, weight, diag, area, phi, kappa, w, Q, alpha, beta, epsilon,
-            data, rhs)
+            row, entry, data, rhs, active, inverse)
     if indptr.size - 1 >= PARALLEL_MIN:
         _assemble_parallel(*args)
     else:

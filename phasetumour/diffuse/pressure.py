@@ -100,14 +100,10 @@ class PressureSolver:
     def set_grid(self, grid):
         """Adopt a new grid: its multigrid and the matrix to assemble into."""
         start = time.perf_counter()
-        st = grid.stencil
         n = grid.n_cells
         self.grid = grid
         self.multigrid = Multigrid(grid)
-        self.matrix = sp.csr_matrix((np.zeros(st.indices.size), st.indices, st.indptr),
-                                    shape=(n, n))
-        self.matrix.has_sorted_indices = True
-        self.rhs = np.zeros(n)
+        self._rhs0 = np.zeros(n)  # in level 0's order
         self._warm = None
         self._since_coarse, self._last_iterations, self._coarse_iterations = 0, 0, 0
         # self._reference, the last warm start's relative residual, outlives the grid
@@ -135,8 +131,8 @@ class PressureSolver:
         self.set_grid(grid)
         fields = (arrays["coarse_phi"], arrays["coarse_kappa"]) if "coarse_phi" in arrays \
             else (phi, kappa)
-        self.assemble(*fields)
-        self.multigrid.refresh(self.matrix.data, True)
+        self._assemble_level0(*fields)
+        self.multigrid.refresh_coarse(True)
         self._coarse_fields = fields
         self._warm = np.array(arrays["warm"], dtype=np.float64)
         self._since_coarse = int(attrs["since_coarse"])
@@ -150,14 +146,42 @@ class PressureSolver:
         before the first solve on this grid): the warm start to carry to a new grid."""
         return self._warm
 
-    def assemble(self, phi, kappa):
-        """Fill the matrix and right-hand side in place for the current fields."""
+    def _assemble_into(self, phi, kappa, row, entry, data, rhs, active, inverse):
         st, g = self.grid.stencil, self.grid
         w = self.coupling.curvature_weight(phi, self.epsilon)
         assemble_pressure(st.indptr, st.indices, st.weight, st.diag, g.area, phi, kappa, w,
-                          self.Q, self.alpha, self.beta, self.epsilon, self.matrix.data,
-                          self.rhs)
-        return self.matrix, self.rhs
+                          self.Q, self.alpha, self.beta, self.epsilon, row, entry, data,
+                          rhs, active, inverse)
+
+    def _assemble_level0(self, phi, kappa):
+        # straight into the multigrid's finest level, in its order
+        h = self.multigrid.hierarchy
+        data, active, inverse = self.multigrid.level0()
+        self._assemble_into(phi, kappa, h.level0_row, h.level0_entry, data, self._rhs0,
+                            active, inverse)
+
+    def assemble(self, phi, kappa):
+        """The matrix (CSR in the grid's order) and right-hand side for the current
+        fields: what :meth:`solve` writes into the multigrid's finest level."""
+        st = self.grid.stencil
+        n, nnz = self.grid.n_cells, st.indices.size
+        data, rhs = np.zeros(nnz), np.zeros(n)
+        self._assemble_into(phi, kappa, np.arange(n), np.arange(nnz), data, rhs,
+                            np.empty(n, dtype=np.int8), np.empty(n))
+        matrix = sp.csr_matrix((data, st.indices, st.indptr), shape=(n, n))
+        matrix.has_sorted_indices = True
+        return matrix, rhs
+
+    @property
+    def matrix(self):
+        """The matrix of the last solve, CSR in the grid's order (a copy of the
+        multigrid's finest level; ``bench`` times its products)."""
+        st, h = self.grid.stencil, self.multigrid.hierarchy
+        data = np.empty(st.indices.size)
+        data[h.entry_permutation] = self.multigrid.level0()[0]
+        matrix = sp.csr_matrix((data, st.indices, st.indptr), shape=(self.grid.n_cells,) * 2)
+        matrix.has_sorted_indices = True
+        return matrix
 
     def solve(self, phi, kappa, u0=None):
         """Pressure for ``phi`` and the curvature extension ``kappa``.
@@ -174,12 +198,12 @@ class PressureSolver:
         start = time.perf_counter()
         fresh = self._warm is None
         setup = self._grid_seconds if fresh else 0.0
-        self.assemble(phi, kappa)
+        self._assemble_level0(phi, kappa)
         # the coarse operators are rebuilt on a new grid, every COARSE_EVERY solves and
         # as soon as a solve needs more iterations than the first after the last rebuild
         coarse = (fresh or self._since_coarse + 1 >= self.coarse_every
                   or self._last_iterations > self._coarse_iterations)
-        self.multigrid.refresh(self.matrix.data, coarse)
+        self.multigrid.refresh_coarse(coarse)
         self._since_coarse = 0 if coarse else self._since_coarse + 1
         setup += time.perf_counter() - start
         n = self.grid.n_cells
@@ -201,8 +225,8 @@ class PressureSolver:
             tol, step_tol = max(self.tol, self.step_tol * self._reference), 0.0
         else:
             tol, step_tol = self.tol, 0.0
-        iterations, residual, initial = self.multigrid.cg(self.rhs, u, tol, step_tol,
-                                                          self.maxiter)
+        iterations, residual, initial = self.multigrid.cg(self._rhs0, u, tol, step_tol,
+                                                          self.maxiter, level0_rhs=True)
         target = max(tol, step_tol * initial)
         if not fresh:
             self._reference = initial

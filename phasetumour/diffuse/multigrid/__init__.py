@@ -48,23 +48,38 @@ class Multigrid:
         h = self.hierarchy
         return (h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices, h.aggregate)
 
+    def level0(self):
+        """Views of level 0 for an assembly that fills it in place: the stored values,
+        the activity flags and the reciprocal diagonal (each row's order:
+        ``hierarchy.level0_row`` and ``level0_entry``); then :meth:`refresh_coarse`."""
+        h = self.hierarchy
+        n = h.sizes[0]
+        return self.data[:h.nnz_offset[1]], self.active[:n], self.inverse[:n]
+
     def refresh(self, fine_values, coarse=True):
         """Level 0 from the stored values of the fine matrix (in the CSR order of the
-        grid's stencil), and with ``coarse`` the coarse operators from it.
+        grid's stencil), then :meth:`refresh_coarse`."""
+        h = self.hierarchy
+        n = h.sizes[0]
+        kernels.gather(fine_values, h.entry_permutation, self.data[:h.nnz_offset[1]])
+        kernels.mark_active(h.indptr, h.indices, self.data, self.active, n)
+        kernels.inverse_diagonal(h.diagonal, self.data, self.inverse, 0, n)
+        self.refresh_coarse(coarse)
+
+    def refresh_coarse(self, coarse=True):
+        """With ``coarse``, the coarse operators from level 0 as it stands.
 
         Coarse operators of an earlier fine matrix still make a symmetric positive
         definite V-cycle: CG converges, in as many more iterations as the operators lag.
         """
         h = self.hierarchy
-        coarse = coarse or self.coarse_inverse is None  # nothing to lag behind yet
-        kernels.gather(fine_values, h.entry_permutation, self.data[:h.nnz_offset[1]])
+        if not (coarse or self.coarse_inverse is None):  # else nothing to lag behind yet
+            return
         kernels.galerkin(h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices,
                          h.child_ptr, h.children, h.entry_map, h.diagonal, self.data,
-                         self.active, coarse)
-        kernels.inverse_diagonal(h.diagonal, self.data, self.inverse,
-                                 h.cell_offset[-1] if coarse else h.sizes[0])
-        if not coarse:
-            return
+                         self.active)
+        kernels.inverse_diagonal(h.diagonal, self.data, self.inverse, h.sizes[0],
+                                 h.cell_offset[-1])
         try:
             self.coarse_inverse = kernels.coarse_inverse(h.sizes, h.cell_offset,
                                                          h.nnz_offset, h.indptr, h.indices,
@@ -91,12 +106,18 @@ class Multigrid:
         x[h.permutation] = self._xs[:n]
         return x
 
-    def cg(self, rhs, u, rtol, rtol0, maxiter):
-        """Preconditioned CG in place on ``u``; see :func:`krylov.pcg`."""
+    def cg(self, rhs, u, rtol, rtol0, maxiter, level0_rhs=False):
+        """Preconditioned CG in place on ``u`` (in the grid's order); see
+        :func:`krylov.pcg`. ``rhs`` is in the grid's order, or in level 0's with
+        ``level0_rhs``."""
         perm = self.hierarchy.permutation
-        v, b = np.empty(perm.size), np.empty(perm.size)
+        v = np.empty(perm.size)
         kernels.gather(u, perm, v)
-        kernels.gather(rhs, perm, b)
+        if level0_rhs:
+            b = rhs
+        else:
+            b = np.empty(perm.size)
+            kernels.gather(rhs, perm, b)
         result = krylov.pcg(*self._cycle, b, v, rtol, rtol0, maxiter, self._xs, self._bs,
                             self._rs)
         kernels.scatter(v, perm, u)

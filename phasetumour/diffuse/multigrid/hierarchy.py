@@ -95,6 +95,10 @@ class TreeHierarchy:
         ``permutation[r]``.
     entry_permutation : ndarray of int64
         Level 0's stored entries as entries of the grid's stencil (CSR in grid order).
+    level0_row, level0_entry : ndarray of int64
+        The inverses of ``permutation`` and ``entry_permutation``: each grid cell's row
+        and each stencil entry's stored entry on level 0, where an assembly in the grid's
+        order writes level 0 directly.
     diagonal : ndarray of int64
         For every cell of every level, the position of its diagonal entry in the
         stored entries of all levels.
@@ -113,6 +117,8 @@ class TreeHierarchy:
     children: np.ndarray
     permutation: np.ndarray
     entry_permutation: np.ndarray
+    level0_row: np.ndarray
+    level0_entry: np.ndarray
     diagonal: np.ndarray
 
     @property
@@ -220,7 +226,9 @@ def build_hierarchy(grid, max_coarse=64):
     ip, ix = st.indptr, st.indices
     level, position = grid.level, grid.position
     perm, starts = sweep_order(grid.colour)
-    indptr, cols, entry_permutation, _, diag = renumbered(ip, ix, perm)
+    indptr, cols, entry_permutation, level0_row, diag = renumbered(ip, ix, perm)
+    level0_entry = np.empty_like(entry_permutation)
+    level0_entry[entry_permutation] = np.arange(entry_permutation.size)
     permutation = perm
     sizes, indptrs, indices, aggregates, maps = [n], [indptr], [cols], [], []
     diags, colour_starts, child_ptrs, children = [diag], [starts], [], []
@@ -271,4 +279,6 @@ def build_hierarchy(grid, max_coarse=64):
         children=np.concatenate(children) if children else empty,
         permutation=permutation.astype(np.int64, copy=False),
         entry_permutation=entry_permutation,
+        level0_row=level0_row,
+        level0_entry=level0_entry,
         diagonal=diagonal)

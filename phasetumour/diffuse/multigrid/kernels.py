@@ -41,8 +41,9 @@ def scatter(source, index, out):
 
 
 @jit
-def _mark_active(indptr, indices, data, active, n):
-    # a row is active unless it is the identity
+def mark_active(indptr, indices, data, active, n):
+    """``active``: 1 for the first ``n`` rows of level 0 unless they are the identity
+    (no non-zero off-diagonal entry)."""
     for i in range(n):
         flag = 0
         for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
@@ -83,16 +84,12 @@ _galerkin_rows_serial, _galerkin_rows_parallel = twin(_galerkin_rows)
 
 @jit
 def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, child_ptr, children,
-             entry_map, diagonal, data, active, coarse):
-    r"""Mark the active rows of level 0 and, if ``coarse``, fill every coarse level in
-    place.
+             entry_map, diagonal, data, active):
+    r"""Fill every coarse level in place from level 0 and its ``active`` flags.
 
     :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` restricted to active cells; a coarse
     cell without active children gets the identity row.
     """
-    _mark_active(indptr, indices, data, active, sizes[0])
-    if not coarse:
-        return
     for lev in range(sizes.size - 1):
         if sizes[lev + 1] >= PARALLEL_MIN:
             _galerkin_rows_parallel(cell_offset, nnz_offset, indptr, child_ptr, children,
@@ -117,10 +114,10 @@ def coarse_inverse(sizes, cell_offset, nnz_offset, indptr, indices, data):
 
 
 @jit
-def inverse_diagonal(diagonal, data, out, count):
-    """``out``: the reciprocal of the diagonal of the first ``count`` cells of all levels
-    (``diagonal``: the stored entry of each cell's diagonal)."""
-    for c in range(count):
+def inverse_diagonal(diagonal, data, out, start, stop):
+    """``out``: the reciprocal of the diagonal of cells ``start`` to ``stop`` of all
+    levels (``diagonal``: the stored entry of each cell's diagonal)."""
+    for c in range(start, stop):
         out[c] = 1.0 / data[unsigned(diagonal[c])]
 
 
