@@ -5,6 +5,8 @@ import pytest
 
 from phasetumour.diffuse.allen_cahn import AllenCahn
 from phasetumour.diffuse.couplings import COUPLINGS
+from phasetumour.diffuse import kernels
+from phasetumour.diffuse import operators as reference
 from phasetumour.diffuse.operators import (allen_cahn_residual, curvature_extension,
                                            pressure_system, projected_jacobi)
 from phasetumour.diffuse.phasefield import delta, initial_phi
@@ -51,6 +53,29 @@ def test_pressure_solve_reaches_its_tolerance(setting):
     # Warm start from the solution and the same matrix: (almost) nothing left to do.
     _, again = solver.solve(phi, kappa, u_full)
     assert not again.rebuilt and again.iterations <= 1
+
+
+@pytest.mark.parametrize("extrapolate", [False, True])
+def test_allen_cahn_start_matches_reference(setting, extrapolate):
+    """Guess, right-hand side and seed of the swept cells, to the bit; the extrapolation
+    leaves [-1, 1] somewhere, so the clipping is exercised."""
+    grid, phi_old, _ = setting
+    rng = np.random.default_rng(3)
+    before = np.clip(phi_old + 0.3 * rng.normal(size=grid.n_cells), -1.0, 1.0)
+    forcing = rng.normal(size=grid.n_cells)
+    n = grid.n_cells
+    got = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+    kernels.allen_cahn_start(phi_old, before, 1.7, extrapolate, grid.area, forcing, 20.0,
+                             *got)
+    expected = reference.allen_cahn_start(phi_old, before if extrapolate else None, 1.7,
+                                          grid.area, forcing, 20.0)
+    for g, e in zip(got, expected):
+        assert np.array_equal(g, e)
+    band = np.abs(phi_old) < 1.0
+    assert got[2][band].all() and not got[2][~band].any()
+    if extrapolate:
+        raw = phi_old + 1.7 * (phi_old - before)
+        assert np.abs(raw).max() > 1.0 and np.abs(got[0]).max() == 1.0
 
 
 @pytest.mark.parametrize("coupling", ["paper", "consistent"])

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from phasetumour.grid.colouring import in_order
+from phasetumour.grid.colouring import in_colour_runs
 from phasetumour.grid.neighbours import with_neighbours
 from phasetumour.grid.refinement import Levels, grid_for_shape
 
@@ -29,13 +29,18 @@ def test_with_neighbours_is_the_stencil_graphs_reach(grid, layers):
     assert np.array_equal(with_neighbours(st, mask, layers), expected)
 
 
-def test_in_order_is_numpys_selection(grid):
+@pytest.mark.parametrize("fraction", [0.0, 0.01, 0.3, 1.0])
+def test_in_colour_runs_is_numpys_selection_and_its_colour_changes(grid, fraction):
     rng = np.random.default_rng(0)
-    mask = rng.random(grid.n_cells) < 0.3
+    mask = rng.random(grid.n_cells) < fraction
     order = grid.by_colour
-    got = in_order(order, mask)
-    assert got.dtype == np.int64 and np.array_equal(got, order[mask[order]])
-    assert in_order(order, np.zeros(grid.n_cells, dtype=bool)).size == 0
+    cells, starts = in_colour_runs(order, mask, grid.colour)
+    expected = order[mask[order]]
+    assert cells.dtype == np.int64 and np.array_equal(cells, expected)
+    changes = np.flatnonzero(np.diff(grid.colour[expected])) + 1
+    first = [0] if expected.size else []
+    assert np.array_equal(starts, np.concatenate([first, changes, [expected.size]]))
+    assert len(np.unique(grid.colour)) > 1
 
 
 @pytest.mark.parametrize("dim", [2, 3])

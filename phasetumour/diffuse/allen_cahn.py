@@ -21,18 +21,11 @@ extension becomes :math:`\tilde\kappa = \kappa\sqrt{1-\varphi^2}` on the profile
 import numpy as np
 
 from ..core.errors import SimulationError
-from ..grid.colouring import colour_runs, in_order
-from ..grid.neighbours import with_neighbours
+from ..grid.colouring import in_colour_runs
+from ..grid.neighbours import dilate, with_neighbours
 from .couplings import coupling as get_coupling
-from .kernels import (allen_cahn_inverse_diagonal, complementarity, curvature_extension,
-                      projected_sor_rows)
-
-
-def _by_colour(grid, swept):
-    """The cells of the mask ``swept`` colour by colour (:mod:`phasetumour.grid.colouring`):
-    red-black on the uniform band, so consecutive updates never depend on each other.
-    Measured on the merging settings: 12 sweeps a step against 21 in Morton order."""
-    return in_order(grid.by_colour, swept)
+from .kernels import (allen_cahn_inverse_diagonal, allen_cahn_start, complementarity,
+                      curvature_extension, projected_sor_rows)
 
 
 #: The sweeps stop once the largest change of one is below this many ``tol``; then the
@@ -151,22 +144,29 @@ class AllenCahn:
         phi_old = np.ascontiguousarray(phi_old, dtype=np.float64)
         forcing = self.forcing(u, phi_old)
         self.last_forcing = forcing
-        source = grid.area * (self.epsilon / dt * phi_old + forcing)
+        n = grid.n_cells
+        phi, source, seed = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+        before, ratio = self._before(grid, dt)
+        allen_cahn_start(phi_old, phi_old if before is None else before, ratio,
+                         before is not None, grid.area, forcing, self.epsilon / dt, phi,
+                         source, seed)
         inverse = self._inverse_diagonal(grid, dt)
         diffusion = self.b * self.epsilon
-        phi = self._guess(grid, phi_old, dt)
         st = grid.stencil
         omega = self.relaxation(grid.h.min(), dt, grid.dim)
-        swept = with_neighbours(st, (np.abs(phi_old) < 1.0) | (phi != phi_old))
-        residual = np.empty(grid.n_cells)
+        swept = np.empty(n, dtype=np.bool_)
+        dilate(st.indptr, st.indices, seed, swept)
+        residual = np.empty(n)
         sweeps = 0
         for _ in range(self.max_rounds):
-            rows = _by_colour(grid, swept)
+            # colour by colour: red-black on the uniform band, so consecutive updates
+            # never depend on each other (merging settings: 12 sweeps a step against 21
+            # in Morton order)
+            rows, starts = in_colour_runs(grid.by_colour, swept, grid.colour)
             done, change = projected_sor_rows(st.indptr, st.indices, st.weight, source,
                                               inverse, diffusion, omega,
                                               SWEEP_STOP * self.tol,
-                                              self.maxiter - sweeps, rows,
-                                              colour_runs(rows, grid.colour), phi)
+                                              self.maxiter - sweeps, rows, starts, phi)
             sweeps += done
             largest = complementarity(st.indptr, st.indices, st.weight, source, inverse,
                                       diffusion, phi, residual)
@@ -210,15 +210,17 @@ class AllenCahn:
             self._diagonal_of, self._diagonal_dt = grid, dt
         return self._diagonal_values
 
-    def _guess(self, grid, phi_old, dt):
-        r"""The start of the sweeps: :math:`\Pi_{[-1,1]}(\varphi^n + \frac{\Delta t}
-        {\Delta t_{n-1}}(\varphi^n - \varphi^{n-1}))` when the last step ran on the same
-        grid, else :math:`\varphi^n`. A front moving steadily leaves an error of second
-        order in :math:`\Delta t` instead of first."""
+    def _before(self, grid, dt):
+        r"""What the start of the sweeps extrapolates from: :math:`\varphi^{n-1}` and
+        :math:`\Delta t/\Delta t_{n-1}` when the last step ran on the same grid (the
+        start :math:`\Pi_{[-1,1]}(\varphi^n + \frac{\Delta t}{\Delta t_{n-1}}
+        (\varphi^n - \varphi^{n-1}))`, :func:`~.kernels.allen_cahn_start`), else
+        ``None`` (the start is :math:`\varphi^n`). A front moving steadily leaves an
+        error of second order in :math:`\Delta t` instead of first."""
         if self._previous is None or self._previous[0] is not grid:
-            return phi_old.copy()
+            return None, 0.0
         _, before, dt_before = self._previous
-        return np.clip(phi_old + dt / dt_before * (phi_old - before), -1.0, 1.0)
+        return before, dt / dt_before
 
     def curvature(self, phi, phi_old, u, kappa, dt=None, forcing=None):
         r"""Curvature extension (``curv_ext``) on the new interface, ``kappa`` elsewhere:

@@ -80,6 +80,27 @@ def assemble_pressure(indptr, indices, weight, diag, area, phi, kappa, w, Q, alp
 
 
 @jit
+def allen_cahn_start(phi_old, before, ratio, extrapolate, area, forcing, rate, phi, source,
+                     seed):
+    r"""What the sweeps of a step start from, in one pass: ``phi``, the guess
+    :math:`\Pi_{[-1,1]}(\varphi^n + \text{ratio}\,(\varphi^n - \varphi^{n-1}))` with
+    ``extrapolate`` (``before`` holds :math:`\varphi^{n-1}`), else :math:`\varphi^n`;
+    ``source``, the right-hand side :math:`|C|(\text{rate}\,\varphi^n + f)` of
+    :func:`projected_sor_rows` (rate :math:`= \varepsilon/\Delta t`); and ``seed``,
+    the cells that can move: the band :math:`|\varphi^n| < 1` and wherever the guess
+    differs from :math:`\varphi^n` (reference:
+    :func:`phasetumour.diffuse.operators.allen_cahn_start`)."""
+    for i in range(phi_old.size):
+        old = phi_old[i]
+        g = old
+        if extrapolate:
+            g = min(max(old + ratio * (old - before[i]), -1.0), 1.0)
+        phi[i] = g
+        source[i] = area[i] * (rate * old + forcing[i])
+        seed[i] = abs(old) < 1.0 or g != old
+
+
+@jit
 def allen_cahn_inverse_diagonal(indptr, weight, area, mass, diffusion, out):
     r"""Reciprocal of the diagonal :math:`a_{ii} = |C_i|\,m + b\varepsilon\sum_f \ell_f/d_f` of
     the Allen-Cahn matrix of :func:`projected_sor_rows`, with
@@ -143,7 +164,7 @@ def projected_sor_rows(indptr, indices, weight, source, inverse, diffusion, omeg
     in the complementarity sense, sweeping only the cells ``rows`` in their order (the
     others held fixed), ``phi`` (the initial guess) updated in place. ``rows`` holds the
     cells colour by colour, colour ``c`` from ``starts[c]`` to ``starts[c + 1]``
-    (:func:`phasetumour.grid.colouring.colour_runs`): the cells of a colour do not
+    (:func:`phasetumour.grid.colouring.in_colour_runs`): the cells of a colour do not
     depend on each other, so a colour of :data:`~phasetumour.core.parallel.PARALLEL_MIN`
     cells or more is swept on all threads, with the same result. ``source`` is the
     right-hand side, ``inverse`` the reciprocal of the matrix diagonal

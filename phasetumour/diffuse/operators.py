@@ -54,6 +54,15 @@ def allen_cahn_residual(grid, phi, phi_old, forcing, epsilon, b, dt):
     return (epsilon / dt * (phi - phi_old) + b * epsilon * lap - b / epsilon * phi - forcing)
 
 
+def allen_cahn_start(phi_old, before, ratio, area, forcing, rate):
+    """The guess, right-hand side and seed of the swept cells of an Allen-Cahn step
+    (reference of :func:`phasetumour.diffuse.kernels.allen_cahn_start`; ``before`` is
+    ``None`` when there is nothing to extrapolate from)."""
+    phi = phi_old.copy() if before is None else np.clip(
+        phi_old + ratio * (phi_old - before), -1.0, 1.0)
+    return phi, area * (rate * phi_old + forcing), (np.abs(phi_old) < 1.0) | (phi != phi_old)
+
+
 def projected_jacobi(grid, phi_old, forcing, epsilon, b, dt, tol=1e-12, maxiter=100000):
     """Damped projected Jacobi: a slow, obviously correct solver of the same VI."""
     K = stiffness(grid)

@@ -57,36 +57,33 @@ def sweep_order(colour):
 
 
 @jit
-def in_order(order, mask):
-    """The cells of ``mask`` in the order ``order`` (``order[mask[order]]`` in one
-    compiled pass and a fill)."""
+def in_colour_runs(order, mask, colour):
+    """The cells of ``mask`` in the order ``order`` (``order[mask[order]]``) and where
+    each run of one colour starts among them, with their number at the end; ``order``
+    sorts the cells by colour (:attr:`~phasetumour.grid.tree.Tree.by_colour`), so each
+    colour is one run."""
     count = 0
-    for r in range(order.size):
-        if mask[order[r]]:
-            count += 1
-    out = np.empty(count, dtype=np.int64)
-    count = 0
+    runs = 0
+    last = -1
     for r in range(order.size):
         c = order[r]
         if mask[c]:
-            out[count] = c
+            if count == 0 or colour[c] != last:
+                runs += 1
+                last = colour[c]
             count += 1
-    return out
-
-
-@jit
-def colour_runs(cells, colour):
-    """Where each run of one colour starts in ``cells`` (sorted by colour, as
-    :func:`in_order` gives them), with ``cells.size`` at the end."""
+    cells = np.empty(count, dtype=np.int64)
+    starts = np.empty(runs + 1, dtype=np.int64)
     count = 0
-    for r in range(cells.size):
-        if r == 0 or colour[cells[r]] != colour[cells[r - 1]]:
+    runs = 0
+    for r in range(order.size):
+        c = order[r]
+        if mask[c]:
+            if count == 0 or colour[c] != last:
+                starts[runs] = count
+                runs += 1
+                last = colour[c]
+            cells[count] = c
             count += 1
-    starts = np.empty(count + 1, dtype=np.int64)
-    count = 0
-    for r in range(cells.size):
-        if r == 0 or colour[cells[r]] != colour[cells[r - 1]]:
-            starts[count] = r
-            count += 1
-    starts[count] = cells.size
-    return starts
+    starts[runs] = count
+    return cells, starts
