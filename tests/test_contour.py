@@ -4,6 +4,7 @@
 import numpy as np
 import pytest
 
+from phasetumour.core.errors import SimulationError
 from phasetumour.diffuse import topology
 from phasetumour.diffuse.contour import total_curvature, zero_contours
 from phasetumour.diffuse.phasefield import initial_phi
@@ -71,3 +72,66 @@ def test_euler_characteristic_matches_a_numpy_count_on_random_pixels(seed):
     expected = _gray_reference(image)
     assert expected == int(expected)
     assert topology.euler_characteristic(grid, phi) == expected
+
+
+def test_the_step_by_step_count_follows_random_flips_of_speckle():
+    """EulerCount against the full count after each of 40 rounds of random sign flips
+    (many components and holes appear, merge and vanish), the numpy formula as the
+    judge of both."""
+    levels = Levels.from_sizes(1.0, 1 / 32, 1 / 32, 1 / 32)
+    grid = grid_for_shape(levels, lambda x, y: -np.ones_like(x), 0.0)
+    n = 1 << grid.max_level
+    rng = np.random.default_rng(7)
+    image = np.zeros((n, n), dtype=bool)
+    image[2:-2, 2:-2] = rng.random((n - 4, n - 4)) < 0.4
+    counter = topology.EulerCount()
+    changes = 0
+    previous = None
+    for step in range(40):
+        phi = np.where(image[grid.i, grid.j], 0.5, -0.5)
+        chi = counter(grid, phi)
+        expected = _gray_reference(image)
+        assert chi == expected == topology.euler_characteristic(grid, phi)
+        changes += previous is not None and chi != previous
+        previous = chi
+        flips = rng.integers(2, n - 2, size=(int(rng.integers(1, 30)), 2))
+        image[flips[:, 0], flips[:, 1]] ^= True
+    assert changes > 10
+
+
+def test_the_step_by_step_count_follows_two_discs_merging_on_a_quadtree():
+    """Two discs drawn closer on an adaptive grid: the count along the way equals the
+    full count at every step, including the step where they join (2 -> 1)."""
+    levels = Levels.from_sizes(2.0, 0.025, 0.05, 0.2)
+
+    def sdf(gap):
+        return lambda x, y: np.maximum(0.6 - np.hypot(x - 0.6 - gap, y),
+                                       0.6 - np.hypot(x + 0.6 + gap, y))
+
+    grid = grid_for_shape(levels, sdf(0.0), 0.4)
+    counter = topology.EulerCount()
+    seen = []
+    for gap in np.linspace(0.1, -0.05, 31):
+        phi = initial_phi(sdf(gap)(grid.x, grid.y), 0.05)
+        chi = counter(grid, phi)
+        assert chi == topology.euler_characteristic(grid, phi)
+        seen.append(chi)
+    assert seen[0] == 2 and seen[-1] == 1
+
+
+def test_the_step_by_step_count_gives_up_where_the_full_count_does():
+    """A sign change next to a coarser leaf: the update falls back to the full count,
+    which refuses with the message of the band leaving the finest cells."""
+    levels = Levels.from_sizes(2.0, 0.025, 0.1, 0.4)
+    sdf = lambda x, y: 1.0 - np.hypot(x, y)  # noqa: E731
+    grid = grid_for_shape(levels, sdf, 0.2)
+    phi = initial_phi(sdf(grid.x, grid.y), 0.05)
+    counter = topology.EulerCount()
+    assert counter(grid, phi) == 1
+    coarse = np.flatnonzero((grid.level < grid.max_level) & (phi < 0))[0]
+    phi = phi.copy()
+    phi[coarse] = 0.5
+    with pytest.raises(SimulationError, match="left the finest cells"):
+        counter(grid, phi)
+    with pytest.raises(SimulationError, match="left the finest cells"):
+        topology.euler_characteristic(grid, phi)

@@ -26,7 +26,7 @@ from .mean_curvature import mean_curvature_integral
 from .phasefield import initial_phi
 from .pressure import PressureSolver
 from .timestep import StepControl
-from .topology import total_curvature
+from .topology import EulerCount, total_curvature
 
 
 @dataclass
@@ -86,6 +86,7 @@ class PhaseFieldStepper:
         self.timings = dict.fromkeys(("pressure_setup", "pressure_solve", "allen_cahn",
                                       "regrid"), 0.0)
         self.regrids = 0
+        self._euler = EulerCount()
         self._warm_start = None
         self.last = {"pressure_iterations": 0, "pressure_residual": 0.0, "ac_sweeps": 0,
                      "ac_residual": 0.0, "dt": 0.0}
@@ -195,7 +196,7 @@ class PhaseFieldStepper:
                                                   state.u)
         if self.dim == 2:
             radius = float(np.sqrt(max(area, 0.0) / np.pi))
-            curvature = total_curvature(state.grid, state.phi)
+            curvature = total_curvature(state.grid, state.phi, self._euler)
         else:
             # in 3D: area is the volume, perimeter the surface area, radius that of the
             # sphere of equal volume; the mean-curvature integral is not topological

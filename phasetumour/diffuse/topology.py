@@ -13,6 +13,12 @@ blocks holding two diagonal ones. Only blocks that hold both signs count, and th
 where :math:`\varphi` changes sign, on the finest cells of the band, so the sum costs a
 pass over the finest cells instead of a raster of the band's bounding box
 (:func:`phasetumour.diffuse.contour.total_curvature` traces the contour and is the reference).
+
+From one step to the next the front moves by a fraction of a cell, so only the blocks
+around the few pixels that changed sign change their count: :class:`EulerCount` keeps
+the last sum and its tissue pixels and adds the differences of those blocks, a pass that
+compares signs instead of reading the stencil (2.4 work units a step on the epsilon =
+0.01 and merging settings before).
 """
 
 import numpy as np
@@ -87,6 +93,100 @@ def euler_blocks(indptr, indices, level, faces, phi, finest):
     return total
 
 
+@jit
+def _has_lattice_neighbours(faces, c):
+    # c's eight neighbours on its own level exist (its w, e, s, n and their corners)
+    w, e, s, n = faces[c, 0], faces[c, 1], faces[c, 2], faces[c, 3]
+    if w < 0 or e < 0 or s < 0 or n < 0:
+        return False
+    return faces[w, 2] >= 0 and faces[w, 3] >= 0 and faces[e, 2] >= 0 and faces[e, 3] >= 0
+
+
+@jit
+def _block(faces, tissue, a):
+    # Gray's count of the block whose lower-left pixel is a (its pixels exist)
+    e, n = faces[a, 1], faces[a, 3]
+    return _gray(tissue[a], tissue[e], tissue[n], tissue[faces[e, 3]])
+
+
+@jit
+def euler_update(indptr, indices, level, faces, phi, finest, tissue, seen):
+    """The change of Gray's sum since ``tissue`` (the pixels with :math:`\varphi > 0`
+    then), which becomes the pixels of ``phi``; ``NOT_FINEST`` when a pixel that changed
+    sign, or a tissue pixel next to the outside around one, lacks its eight neighbours
+    on the finest lattice (then ``tissue`` is left as it was). ``seen`` is work space of
+    one flag per cell, all False, and left so."""
+    n_cells = level.size
+    count = 0
+    for c in range(n_cells):
+        if (phi[c] > 0.0) != tissue[c]:
+            count += 1
+    if count == 0:
+        return 0
+    flipped = np.empty(count, dtype=np.int64)
+    count = 0
+    for c in range(n_cells):
+        if (phi[c] > 0.0) != tissue[c]:
+            flipped[count] = c
+            count += 1
+    for m in range(count):
+        c = flipped[m]
+        if level[c] != finest or not _has_lattice_neighbours(faces, c):
+            return NOT_FINEST
+        # the pixels whose edge status may have changed: c and its face neighbours
+        for q in range(-1, 4):
+            p = c if q < 0 else faces[c, q]
+            if not phi[p] > 0.0:
+                continue
+            for k in range(unsigned(indptr[p]), unsigned(indptr[p + 1])):
+                if not phi[unsigned(indices[k])] > 0.0:
+                    if level[p] != finest or not _has_lattice_neighbours(faces, p):
+                        return NOT_FINEST
+                    break
+    # the four blocks around each flipped pixel, anchored at it and at its w, s, sw
+    change = 0
+    for m in range(count):
+        c = flipped[m]
+        w, s = faces[c, 0], faces[c, 2]
+        for a in (c, w, s, faces[w, 2]):
+            if not seen[a]:
+                seen[a] = True
+                change -= _block(faces, tissue, a)
+    for m in range(count):
+        tissue[flipped[m]] = not tissue[flipped[m]]
+    for m in range(count):
+        c = flipped[m]
+        w, s = faces[c, 0], faces[c, 2]
+        for a in (c, w, s, faces[w, 2]):
+            if seen[a]:
+                seen[a] = False
+                change += _block(faces, tissue, a)
+    return change
+
+
+class EulerCount:
+    """:func:`euler_characteristic` step after step: a full count on a new grid, then
+    the change of the blocks around the pixels that changed sign (the same integer)."""
+
+    def __init__(self):
+        self._grid = None
+
+    def __call__(self, grid, phi):
+        phi = np.ascontiguousarray(phi, dtype=np.float64)
+        if grid is self._grid:
+            change = euler_update(grid.stencil.indptr, grid.stencil.indices, grid.level,
+                                  grid.face_neighbours, phi, grid.max_level, self._tissue,
+                                  self._seen)
+            if change != NOT_FINEST:
+                self._total += change
+                return self._total // 4
+        chi = euler_characteristic(grid, phi)  # raises where the update gave up
+        self._grid, self._tissue = grid, phi > 0.0
+        self._seen = np.zeros(grid.n_cells, dtype=np.bool_)
+        self._total = 4 * chi
+        return chi
+
+
 def euler_characteristic(grid, phi):
     """Components minus holes of :math:`\\{\\varphi > 0\\}` (4-connected on the finest
     lattice, so a diagonal contact neither joins two components nor closes a hole)."""
@@ -100,6 +200,7 @@ def euler_characteristic(grid, phi):
     return total // 4
 
 
-def total_curvature(grid, phi):
-    r""":math:`\oint_\Gamma\kappa\,ds = -2\pi\chi` of the zero level set."""
-    return -2.0 * np.pi * euler_characteristic(grid, phi)
+def total_curvature(grid, phi, count=euler_characteristic):
+    r""":math:`\oint_\Gamma\kappa\,ds = -2\pi\chi` of the zero level set, :math:`\chi`
+    by ``count`` (an :class:`EulerCount` along a run)."""
+    return -2.0 * np.pi * count(grid, phi)
