@@ -78,6 +78,28 @@ def test_allen_cahn_start_matches_reference(setting, extrapolate):
         assert np.abs(raw).max() > 1.0 and np.abs(got[0]).max() == 1.0
 
 
+@pytest.mark.parametrize("case", ["inside", "boundary", "vanished", "near"])
+def test_phase_checks_are_the_numpy_tests(setting, case):
+    """The step's checks against their numpy expressions, each outcome met once."""
+    grid, phi, _ = setting
+    rng = np.random.default_rng(4)
+    phi = phi.copy()
+    margin = np.full(grid.n_cells, 1.0)
+    boundary = grid.on_boundary()
+    if case == "boundary":
+        phi[np.flatnonzero(boundary)[3]] = 0.2
+    if case == "vanished":
+        phi[:] = -1.0
+    if case == "near":
+        margin[np.flatnonzero(np.abs(phi) < 1.0)[5]] = 0.01
+    old = np.clip(phi + 0.05 * rng.normal(size=grid.n_cells), -1.0, 1.0)
+    band = np.abs(phi) < 1.0
+    expected = (bool(np.any(band & boundary)), bool(np.any(phi > -1.0)),
+                bool(np.any(margin[band] < 0.1)), float(np.max(np.abs(phi - old))))
+    assert kernels.phase_checks(phi, old, margin, boundary, 0.1) == expected
+    assert expected[:3] == (case == "boundary", case != "vanished", case == "near")
+
+
 @pytest.mark.parametrize("coupling", ["paper", "consistent"])
 def test_projected_sor_matches_projected_jacobi(setting, coupling):
     grid, phi, _ = setting

@@ -101,6 +101,27 @@ def allen_cahn_start(phi_old, before, ratio, extrapolate, area, forcing, rate, p
 
 
 @jit
+def phase_checks(phi, phi_old, margin, boundary, guard):
+    """What a step checks of its new :math:`\varphi`, in one pass: whether the band
+    :math:`|\varphi| < 1` touches a cell on the ``boundary`` of the box, whether any
+    tissue (:math:`\varphi > -1`) is left, whether the band comes closer than ``guard``
+    to a coarser cell (``margin``, the regrid's test), and the largest change from
+    ``phi_old`` (the automatic step's measure)."""
+    touches = False
+    tissue = False
+    near = False
+    change = 0.0
+    for i in range(phi.size):
+        p = phi[i]
+        if abs(p) < 1.0:
+            touches = touches or boundary[i]
+            near = near or margin[i] < guard
+        tissue = tissue or p > -1.0
+        change = max(change, abs(p - phi_old[i]))
+    return touches, tissue, near, change
+
+
+@jit
 def allen_cahn_inverse_diagonal(indptr, weight, area, mass, diffusion, out):
     r"""Reciprocal of the diagonal :math:`a_{ii} = |C_i|\,m + b\varepsilon\sum_f \ell_f/d_f` of
     the Allen-Cahn matrix of :func:`projected_sor_rows`, with

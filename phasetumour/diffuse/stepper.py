@@ -21,7 +21,7 @@ from ..grid.refinement import (Levels, fine_margin, grid_for_phase, grid_for_sha
                                grid_from_cells)
 from ..grid.transfer import Transfer
 from .allen_cahn import AllenCahn
-from .kernels import diffuse_measures
+from .kernels import diffuse_measures, phase_checks
 from .mean_curvature import mean_curvature_integral
 from .phasefield import initial_phi
 from .pressure import PressureSolver
@@ -140,12 +140,13 @@ class PhaseFieldStepper:
         self.last["dt"] = dt
         if self.control.adaptive:
             t = t_stop if t_stop is not None and dt == t_stop - state.t else state.t + dt
-            self.control.update(float(np.max(np.abs(phi - state.phi))), dt)
         else:
             t = (state.step + 1) * dt
         new = State(t, state.step + 1, state.grid, phi, state.u, kappa, state.margin)
-        self._check(new)
-        if np.any(new.margin[np.abs(new.phi) < 1.0] < self.guard):
+        near, change = self._check(new, state.phi)
+        if self.control.adaptive:
+            self.control.update(change, dt)
+        if near:
             self.regrid(new)
         self._solve_pressure(new)
         require_finite(u=new.u)
@@ -180,13 +181,19 @@ class PhaseFieldStepper:
         self.last["pressure_iterations"] = info.iterations
         self.last["pressure_residual"] = info.residual
 
-    def _check(self, state):
-        band = np.abs(state.phi) < 1.0
-        if np.any(band & state.grid.on_boundary()):
+    def _check(self, state, phi_old=None):
+        """Refuse a band at the box's edge and a vanished tissue; else whether the band
+        is closer than the guard to a coarser cell and the largest change of phi since
+        ``phi_old``."""
+        touches, tissue, near, change = phase_checks(
+            state.phi, state.phi if phi_old is None else phi_old, state.margin,
+            state.grid.on_boundary(), self.guard)
+        if touches:
             raise SimulationError(f"the interface reached the edge of the box at t = {state.t:g}; "
                                   "enlarge phase_field.box")
-        if not np.any(state.phi > -1.0):
+        if not tissue:
             raise SimulationError(f"the tissue vanished at t = {state.t:g}")
+        return near, change
 
     def diagnostics(self, state):
         """History row: t, area, perimeter, radius, the total curvature of the zero
