@@ -93,3 +93,19 @@ def test_a_parametric_run_loads_no_phase_field_numerics():
                          check=True).stdout
     # the registry imports the phase-field wing's settings (its scenario table), nothing else
     assert out.strip() == "['phasetumour.diffuse.settings']"
+
+
+def test_no_docstring_holds_a_control_character():
+    """A maths docstring that is not raw turns the \\v of \\varphi (or \\b, \\f, \\a)
+    into a control character, which the rendered docs then lose."""
+    found = []
+    for folder in ("phasetumour", "parametric"):
+        for path in _modules(folder):
+            for node in ast.walk(ast.parse(path.read_text())):
+                if not isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.Module,
+                                         ast.AsyncFunctionDef)):
+                    continue
+                doc = ast.get_docstring(node, clean=False) or ""
+                if any(ch in doc for ch in "\a\b\v\f"):
+                    found.append(f"{path.relative_to(ROOT)}:{getattr(node, 'lineno', 1)}")
+    assert not found, found

@@ -102,7 +102,7 @@ def allen_cahn_start(phi_old, before, ratio, extrapolate, area, forcing, rate, p
 
 @jit
 def phase_checks(phi, phi_old, margin, boundary, guard):
-    """What a step checks of its new :math:`\varphi`, in one pass: whether the band
+    r"""What a step checks of its new :math:`\varphi`, in one pass: whether the band
     :math:`|\varphi| < 1` touches a cell on the ``boundary`` of the box, whether any
     tissue (:math:`\varphi > -1`) is left, whether the band comes closer than ``guard``
     to a coarser cell (``margin``, the regrid's test), and the largest change from

@@ -142,7 +142,7 @@ class PressureSolver:
 
     @property
     def unmasked(self):
-        """The last solution before the masking where :math:`\varphi = -1` (``None``
+        r"""The last solution before the masking where :math:`\varphi = -1` (``None``
         before the first solve on this grid): the warm start to carry to a new grid."""
         return self._warm
 

@@ -111,21 +111,14 @@ def _block(faces, tissue, a):
 
 @jit
 def euler_update(indptr, indices, level, faces, phi, finest, tissue, seen):
-    """The change of Gray's sum since ``tissue`` (the pixels with :math:`\varphi > 0`
+    r"""The change of Gray's sum since ``tissue`` (the pixels with :math:`\varphi > 0`
     then), which becomes the pixels of ``phi``; ``NOT_FINEST`` when a pixel that changed
     sign, or a tissue pixel next to the outside around one, lacks its eight neighbours
     on the finest lattice (then ``tissue`` is left as it was). ``seen`` is work space of
     one flag per cell, all False, and left so."""
-    n_cells = level.size
+    flipped = np.empty(level.size, dtype=np.int64)  # room for every cell, one pass
     count = 0
-    for c in range(n_cells):
-        if (phi[c] > 0.0) != tissue[c]:
-            count += 1
-    if count == 0:
-        return 0
-    flipped = np.empty(count, dtype=np.int64)
-    count = 0
-    for c in range(n_cells):
+    for c in range(level.size):
         if (phi[c] > 0.0) != tissue[c]:
             flipped[count] = c
             count += 1

@@ -61,21 +61,12 @@ def in_colour_runs(order, mask, colour):
     """The cells of ``mask`` in the order ``order`` (``order[mask[order]]``) and where
     each run of one colour starts among them, with their number at the end; ``order``
     sorts the cells by colour (:attr:`~phasetumour.grid.tree.Tree.by_colour`), so each
-    colour is one run."""
+    colour is one run. One pass, into room for every cell."""
+    cells = np.empty(order.size, dtype=np.int64)
+    starts = np.empty(order.size + 1, dtype=np.int64)
     count = 0
     runs = 0
     last = -1
-    for r in range(order.size):
-        c = order[r]
-        if mask[c]:
-            if count == 0 or colour[c] != last:
-                runs += 1
-                last = colour[c]
-            count += 1
-    cells = np.empty(count, dtype=np.int64)
-    starts = np.empty(runs + 1, dtype=np.int64)
-    count = 0
-    runs = 0
     for r in range(order.size):
         c = order[r]
         if mask[c]:
@@ -86,4 +77,4 @@ def in_colour_runs(order, mask, colour):
             cells[count] = c
             count += 1
     starts[runs] = count
-    return cells, starts
+    return cells[:count], starts[:runs + 1]
