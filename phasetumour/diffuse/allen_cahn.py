@@ -85,6 +85,7 @@ class AllenCahn:
         self._previous = None
         self.last_forcing = None  # the forcing of the last step, for its curvature
         self._diagonal_of, self._diagonal_dt = None, None
+        self._work = None
 
     def relaxation(self, h, dt=None, dim=2):
         """The over-relaxation factor used on a grid of ``dim`` dimensions whose finest
@@ -145,7 +146,8 @@ class AllenCahn:
         forcing = self.forcing(u, phi_old)
         self.last_forcing = forcing
         n = grid.n_cells
-        phi, source, seed = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+        phi = np.empty(n)
+        source, seed, swept, residual = self._work_arrays(grid)
         before, ratio = self._before(grid, dt)
         allen_cahn_start(phi_old, phi_old if before is None else before, ratio,
                          before is not None, grid.area, forcing, self.epsilon / dt, phi,
@@ -154,9 +156,7 @@ class AllenCahn:
         diffusion = self.b * self.epsilon
         st = grid.stencil
         omega = self.relaxation(grid.h.min(), dt, grid.dim)
-        swept = np.empty(n, dtype=np.bool_)
         dilate(st.indptr, st.indices, seed, swept)
-        residual = np.empty(n)
         sweeps = 0
         for _ in range(self.max_rounds):
             # colour by colour: red-black on the uniform band, so consecutive updates
@@ -198,6 +198,15 @@ class AllenCahn:
         if "previous_phi" in arrays:
             self._previous = (grid, np.array(arrays["previous_phi"], dtype=np.float64),
                               float(attrs["previous_dt"]))
+
+    def _work_arrays(self, grid):
+        """The right-hand side, seed, swept cells and residual of a step on ``grid``,
+        kept while the grid is (a step's work allocates nothing but the new phi)."""
+        if self._work is None or self._work[0] is not grid:
+            n = grid.n_cells
+            self._work = (grid, np.empty(n), np.empty(n, dtype=np.bool_),
+                          np.empty(n, dtype=np.bool_), np.empty(n))
+        return self._work[1:]
 
     def _inverse_diagonal(self, grid, dt):
         """The reciprocal of the matrix diagonal on ``grid`` for the step ``dt`` (kept

@@ -39,7 +39,9 @@ class Multigrid:
         self.active = np.zeros(h.cell_offset[-1], dtype=np.int8)
         self._xs = np.zeros(h.cell_offset[-1])
         self._bs = np.zeros(h.cell_offset[-1])
-        self._rs = np.empty(h.sizes[0])
+        # the cycle's and CG's vectors over level 0, kept so a solve allocates nothing
+        self._rs, self._v = np.empty(h.sizes[0]), np.empty(h.sizes[0])
+        self._r, self._p, self._q = (np.empty(h.sizes[0]) for _ in range(3))
         self.inverse = np.ones(h.cell_offset[-1])
         self.coarse_inverse = None
 
@@ -111,7 +113,7 @@ class Multigrid:
         :func:`krylov.pcg`. ``rhs`` is in the grid's order, or in level 0's with
         ``level0_rhs``."""
         perm = self.hierarchy.permutation
-        v = np.empty(perm.size)
+        v = self._v
         kernels.gather(u, perm, v)
         if level0_rhs:
             b = rhs
@@ -119,6 +121,6 @@ class Multigrid:
             b = np.empty(perm.size)
             kernels.gather(rhs, perm, b)
         result = krylov.pcg(*self._cycle, b, v, rtol, rtol0, maxiter, self._xs, self._bs,
-                            self._rs)
+                            self._rs, self._r, self._p, self._q)
         kernels.scatter(v, perm, u)
         return result

@@ -80,7 +80,7 @@ def _step(u, r, p, q, a, copy, n):
 @jit
 def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
         colour_start, inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter,
-        xs, bs, rs):
+        xs, bs, rs, r, p, q):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
     updated in place; inactive entries of ``u`` are set to zero, their solution.
 
@@ -88,14 +88,13 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
     \mathrm{rtol0}\,\|r_0\|)`, Euclidean norms of the finite-volume residual (each row
     integrated over its cell). Returns the iterations, :math:`\|r\|/\|\mathrm{rhs}\|`
     and :math:`\|r_0\|/\|\mathrm{rhs}\|`. ``xs`` and ``bs`` are work arrays over every
-    level, ``rs`` one over level 0.
+    level, ``rs``, ``r``, ``p`` and ``q`` over level 0 (held by the caller, so a solve
+    allocates nothing).
     """
     n = sizes[0]
     pattern = indptr[:n + 1]
-    r = np.empty(n)
-    p = np.zeros(n)  # so the first update, with beta = 0, is p = z exactly
-    q = np.empty(n)
     for i in range(n):
+        p[i] = 0.0  # so the first update, with beta = 0, is p = z exactly
         if not active[i]:
             u[i] = 0.0
     product_dot(pattern, indices, data, active, u, q, n)
