@@ -17,8 +17,8 @@ pass over the finest cells instead of a raster of the band's bounding box
 From one step to the next the front moves by a fraction of a cell, so only the blocks
 around the few pixels that changed sign change their count: :class:`EulerCount` keeps
 the last sum and its tissue pixels and adds the differences of those blocks, a pass that
-compares signs instead of reading the stencil (2.4 work units a step on the epsilon =
-0.01 and merging settings before).
+compares signs instead of reading the stencil (measured: 2.3 against 0.65 work units a
+step at epsilon = 0.01, 3.0 against 0.5 on the merging settings).
 """
 
 import numpy as np
