@@ -135,3 +135,8 @@ def test_the_step_by_step_count_gives_up_where_the_full_count_does():
         counter(grid, phi)
     with pytest.raises(SimulationError, match="left the finest cells"):
         topology.euler_characteristic(grid, phi)
+    # the counter is still that of the last count it made, and goes on from there
+    phi[coarse] = -1.0
+    assert counter(grid, phi) == 1
+    assert counter(grid, -np.ones(grid.n_cells)) == 0  # the tissue gone
+    assert counter(grid, initial_phi(sdf(grid.x, grid.y), 0.05)) == 1

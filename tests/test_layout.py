@@ -5,6 +5,7 @@ command (the registry in core.solvers reaches the wings only by name, at run tim
 Each wing's registration names modules inside that wing."""
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -95,17 +96,25 @@ def test_a_parametric_run_loads_no_phase_field_numerics():
     assert out.strip() == "['phasetumour.diffuse.settings']"
 
 
-def test_no_docstring_holds_a_control_character():
-    """A maths docstring that is not raw turns the \\v of \\varphi (or \\b, \\f, \\a)
-    into a control character, which the rendered docs then lose."""
+def test_no_maths_docstring_loses_a_backslash():
+    """A maths docstring that is not raw turns the \\v of \\varphi, the \\t of
+    \\tau, the \\n of \\nabla (\\a, \\b, \\f, \\r too) into a control character,
+    which the rendered docs then lose: any such escape in one is refused."""
+    escape = re.compile(r"(?<!\\)\\[abfnrtv]")
     found = []
     for folder in ("phasetumour", "parametric"):
         for path in _modules(folder):
-            for node in ast.walk(ast.parse(path.read_text())):
+            source = path.read_text()
+            for node in ast.walk(ast.parse(source)):
                 if not isinstance(node, (ast.FunctionDef, ast.ClassDef, ast.Module,
                                          ast.AsyncFunctionDef)):
                     continue
-                doc = ast.get_docstring(node, clean=False) or ""
-                if any(ch in doc for ch in "\a\b\v\f"):
-                    found.append(f"{path.relative_to(ROOT)}:{getattr(node, 'lineno', 1)}")
+                body = getattr(node, "body", [])
+                if not (body and isinstance(body[0], ast.Expr)
+                        and isinstance(body[0].value, ast.Constant)
+                        and isinstance(body[0].value.value, str)):
+                    continue
+                literal = ast.get_source_segment(source, body[0].value) or ""
+                if "math" in literal and not literal[:1] in "rR" and escape.search(literal):
+                    found.append(f"{path.relative_to(ROOT)}:{body[0].value.lineno}")
     assert not found, found

@@ -34,23 +34,29 @@ def problem():
     return pressure_problem(0.05)
 
 
-def test_the_solve_assembles_level_0_in_place_as_the_grid_order_matrix_gathered(problem):
+@pytest.mark.parametrize("h_fine, n_threads", [(0.05, 1), (0.02, 1), (0.02, 2)])
+def test_the_solve_assembles_level_0_in_place_as_the_grid_order_matrix_gathered(
+        h_fine, n_threads):
     """The solve writes the matrix straight into the multigrid's finest level, with its
     activity flags and reciprocal diagonal: to the bit what the grid-order assembly
-    gives once gathered by refresh(), and solver.matrix gives that matrix back."""
-    grid, solver, A, b = problem
+    gives once gathered by refresh(), and solver.matrix gives that matrix back (at
+    h = 0.02 the grid has more than PARALLEL_MIN cells, so the rows are filled on all
+    threads through the maps)."""
+    grid, solver, A, b = pressure_problem(h_fine)
     mg, h = solver.multigrid, solver.multigrid.hierarchy
     n, nnz = grid.n_cells, h.nnz_offset[1]
+    assert (n >= PARALLEL_MIN) == (h_fine < 0.05)
     gathered = mg.data[:nnz].copy(), mg.active[:n].copy(), mg.inverse[:n].copy()
     fresh = PressureSolver(Q=1.2, alpha=0.7, beta=0.3, epsilon=EPS, tol=1e-10)
     fresh.set_grid(grid)
     phi = initial_phi(0.9 - np.hypot(grid.x / 1.2, grid.y), EPS)
     kappa = np.random.default_rng(2).normal(size=n)
-    fresh._assemble_level0(phi, kappa)
+    with threads(min(n_threads, numba.config.NUMBA_NUM_THREADS)):
+        fresh._assemble_level0(phi, kappa)
     for name, expected, got in zip(("values", "active", "inverse"), gathered,
                                    fresh.multigrid.level0()):
-        assert np.array_equal(got, expected), name
-    assert np.array_equal(fresh._rhs0, b[h.permutation])
+        assert np.array_equal(got.view(np.uint8), expected.view(np.uint8)), name
+    assert np.array_equal(fresh._rhs0.view(np.uint8), b[h.permutation].view(np.uint8))
     assert (fresh.matrix != A).nnz == 0
     assert 0 < gathered[1].sum() < n
 

@@ -98,7 +98,7 @@ class PressureSolver:
         self.coarse_every = COARSE_EVERY
 
     def set_grid(self, grid):
-        """Adopt a new grid: its multigrid and the matrix to assemble into."""
+        """Adopt a new grid: its multigrid, whose finest level the solves assemble into."""
         start = time.perf_counter()
         n = grid.n_cells
         self.grid = grid
@@ -174,8 +174,9 @@ class PressureSolver:
 
     @property
     def matrix(self):
-        """The matrix of the last solve, CSR in the grid's order (a copy of the
-        multigrid's finest level; ``bench`` times its products)."""
+        """The matrix of the last assembly into the multigrid's finest level, CSR in the
+        grid's order (a copy; ``bench`` times its products; all zeros before the first
+        assembly on a grid)."""
         st, h = self.grid.stencil, self.multigrid.hierarchy
         data = np.empty(st.indices.size)
         data[h.entry_permutation] = self.multigrid.level0()[0]

@@ -143,10 +143,12 @@ class PhaseFieldStepper:
         else:
             t = (state.step + 1) * dt
         new = State(t, state.step + 1, state.grid, phi, state.u, kappa, state.margin)
-        near, change = self._check(new, state.phi)
+        checks = phase_checks(phi, state.phi, state.margin, state.grid.on_boundary(),
+                              self.guard)
         if self.control.adaptive:
-            self.control.update(change, dt)
-        if near:
+            self.control.update(checks[3], dt)
+        self._refuse(new, *checks[:2])
+        if checks[2]:
             self.regrid(new)
         self._solve_pressure(new)
         require_finite(u=new.u)
@@ -181,19 +183,19 @@ class PhaseFieldStepper:
         self.last["pressure_iterations"] = info.iterations
         self.last["pressure_residual"] = info.residual
 
-    def _check(self, state, phi_old=None):
-        """Refuse a band at the box's edge and a vanished tissue; else whether the band
-        is closer than the guard to a coarser cell and the largest change of phi since
-        ``phi_old``."""
-        touches, tissue, near, change = phase_checks(
-            state.phi, state.phi if phi_old is None else phi_old, state.margin,
-            state.grid.on_boundary(), self.guard)
+    def _check(self, state):
+        touches, tissue, _, _ = phase_checks(state.phi, state.phi, state.margin,
+                                             state.grid.on_boundary(), self.guard)
+        self._refuse(state, touches, tissue)
+
+    @staticmethod
+    def _refuse(state, touches, tissue):
+        """Stop at a band on the box's edge or a vanished tissue (``phase_checks``)."""
         if touches:
             raise SimulationError(f"the interface reached the edge of the box at t = {state.t:g}; "
                                   "enlarge phase_field.box")
         if not tissue:
             raise SimulationError(f"the tissue vanished at t = {state.t:g}")
-        return near, change
 
     def diagnostics(self, state):
         """History row: t, area, perimeter, radius, the total curvature of the zero

@@ -165,6 +165,8 @@ class EulerCount:
         self._grid = None
 
     def __call__(self, grid, phi):
+        if grid.dim != 2:
+            raise ValueError("Gray's count is of a quadtree's pixels (2D)")
         phi = np.ascontiguousarray(phi, dtype=np.float64)
         if grid is self._grid:
             change = euler_update(grid.stencil.indptr, grid.stencil.indices, grid.level,
@@ -172,6 +174,8 @@ class EulerCount:
                                   self._seen)
             if change != NOT_FINEST:
                 self._total += change
+                if self._total % 4:
+                    raise AssertionError(f"Gray's block sum {self._total} is not a multiple of 4")
                 return self._total // 4
         chi = euler_characteristic(grid, phi)  # raises where the update gave up
         self._grid, self._tissue = grid, phi > 0.0

@@ -27,9 +27,11 @@ OMEGA = 1.2
 class Multigrid:
     """The tree multigrid of one quadtree.
 
-    Its levels are numbered colour by colour (:mod:`.hierarchy`); :meth:`refresh` takes
-    the fine matrix in the grid's own CSR order, and :meth:`vcycle` and :meth:`cg` take
-    and give vectors in the grid's order.
+    Its levels are numbered colour by colour (:mod:`.hierarchy`). The finest level is
+    filled either in place, through :meth:`level0` (the pressure solver's assembly),
+    then :meth:`refresh_coarse`, or by :meth:`refresh` from the fine matrix in the grid's
+    own CSR order; :meth:`vcycle` and :meth:`cg` take and give vectors in the grid's
+    order.
     """
 
     def __init__(self, grid, max_coarse=64, omega=OMEGA):

@@ -14,9 +14,11 @@ threads (:func:`~phasetumour.core.parallel.twin`): a Gauss-Seidel sweep colour b
 (no two cells of a colour are neighbours), the residuals before the restriction, and the
 Galerkin sums coarse row by coarse row (each row gathers its own children's entries in
 increasing order). Each gives the same numbers to the bit on any number of threads. The
-lighter passes (the permutations, the activity flags, the reciprocal diagonal, the
+lighter passes (the permutations, the activity flags and reciprocal diagonals here, the
 interpolation) stay serial: each parallel loop adds about half a second to the first
-compilation, more than these gain.
+compilation, more than these gain. Level 0's flags and reciprocal diagonal come with the
+pressure assembly (:func:`phasetumour.diffuse.kernels.assemble_pressure`), on all
+threads; :func:`mark_active` is for a matrix refreshed from the grid's order.
 """
 
 import numpy as np
