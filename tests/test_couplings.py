@@ -63,3 +63,16 @@ def test_the_compiled_root_is_numpys_to_the_bit():
     assert np.array_equal(scaled_root(phi, 1.0, 0.37, 0.1), _root(phi) * 0.37 / 0.1)
     grid = phi[:4000].reshape(40, 100)
     assert np.array_equal(scaled_root(grid, 2.0), 2.0 * _root(grid))
+
+
+def test_the_paper_weight_is_numpys_delta_to_the_bit():
+    """The compiled weight of the paper coupling against its numpy formula, on cells and
+    on a 2D array (the profile tests pass one)."""
+    rng = np.random.default_rng(5)
+    phi = np.clip(rng.normal(scale=0.8, size=5000), -1.0, 1.0)
+    w = COUPLINGS["paper"].curvature_weight(phi, EPS)
+    assert np.array_equal(w, 2.0 / (np.pi * EPS) * (1.0 - phi * phi))
+    grid = phi[:4000].reshape(40, 100)
+    w2 = COUPLINGS["paper"].curvature_weight(grid, EPS)
+    assert w2.shape == grid.shape
+    assert np.array_equal(w2, 2.0 / (np.pi * EPS) * (1.0 - grid * grid))

@@ -78,6 +78,15 @@ def test_allen_cahn_start_matches_reference(setting, extrapolate):
         assert np.abs(raw).max() > 1.0 and np.abs(got[0]).max() == 1.0
 
 
+def test_masked_copy_is_numpys_masking(setting):
+    grid, phi, _ = setting
+    u = np.random.default_rng(6).normal(size=grid.n_cells)
+    out = np.empty(grid.n_cells)
+    kernels.masked_copy(u, phi, out)
+    assert np.array_equal(out, np.where(phi <= -1.0, 0.0, u))
+    assert 0 < np.count_nonzero(out == 0.0) < grid.n_cells
+
+
 @pytest.mark.parametrize("case", ["inside", "boundary", "vanished", "near"])
 def test_phase_checks_are_the_numpy_tests(setting, case):
     """The step's checks against their numpy expressions, each outcome met once."""

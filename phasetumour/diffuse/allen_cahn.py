@@ -86,6 +86,7 @@ class AllenCahn:
         self.last_forcing = None  # the forcing of the last step, for its curvature
         self._diagonal_of, self._diagonal_dt = None, None
         self._work = None
+        self._omega_on, self._omega_dt, self._omega = None, None, None
 
     def relaxation(self, h, dt=None, dim=2):
         """The over-relaxation factor used on a grid of ``dim`` dimensions whose finest
@@ -155,7 +156,7 @@ class AllenCahn:
         inverse = self._inverse_diagonal(grid, dt)
         diffusion = self.b * self.epsilon
         st = grid.stencil
-        omega = self.relaxation(grid.h.min(), dt, grid.dim)
+        omega = self._relaxation_on(grid, dt)
         dilate(st.indptr, st.indices, seed, swept)
         sweeps = 0
         for _ in range(self.max_rounds):
@@ -198,6 +199,13 @@ class AllenCahn:
         if "previous_phi" in arrays:
             self._previous = (grid, np.array(arrays["previous_phi"], dtype=np.float64),
                               float(attrs["previous_dt"]))
+
+    def _relaxation_on(self, grid, dt):
+        """:meth:`relaxation` for ``grid`` and ``dt``, kept while both are."""
+        if self._omega_on is not grid or self._omega_dt != dt:
+            self._omega = self.relaxation(grid.h.min(), dt, grid.dim)
+            self._omega_on, self._omega_dt = grid, dt
+        return self._omega
 
     def _work_arrays(self, grid):
         """The right-hand side, seed, swept cells and residual of a step on ``grid``,

@@ -22,8 +22,9 @@ from ..core.jit import jit
 __all__ = ["Coupling", "PaperCoupling", "ConsistentCoupling", "COUPLINGS", "coupling"]
 
 #: The paper coupling's automatic step, as a fraction of alpha epsilon: the radius
-#: oscillated from step to step above 0.3-0.4 alpha epsilon (alpha = beta = 0.1,
-#: epsilon = 0.05), 0.4-0.6 at epsilon = 0.025 and at alpha = 0.2 (docs/design.md §3.8).
+#: oscillates from step to step from 0.5 alpha epsilon at alpha = beta = 0.1, epsilon =
+#: 0.05 (at three h), from 0.6 to 1.3 on the other cases measured and not below 1.7 at
+#: alpha = 0.2 (docs/design.md §3.8).
 EXPLICIT_FRACTION = 0.3
 
 
@@ -39,6 +40,13 @@ def _scaled_root(phi, scale, u, divisor, out):
     for i in range(phi.size):
         r = scale * np.sqrt(max(1.0 - phi[i] * phi[i], 0.0))
         out[i] = r * u[i] / divisor if times_u else r
+
+
+@jit
+def _scaled_gap(phi, scale, out):
+    # scale (1 - phi^2) in one pass, in numpy's order of operations
+    for i in range(phi.size):
+        out[i] = scale * (1.0 - phi[i] * phi[i])
 
 
 def scaled_root(phi, scale, u=None, divisor=1.0):
@@ -88,8 +96,10 @@ class PaperCoupling(Coupling):
 
     Its forcing acts in the bulk too: at a cell with :math:`\varphi = 1` all round the
     VI keeps :math:`\varphi = 1` only while :math:`u \ge -4\alpha b/(\pi\varepsilon)`.
-    The pressure-velocity coupling is explicit: above about :math:`0.3\,\alpha\varepsilon`
-    the radius oscillates from step to step (tests/test_timestep.py).
+    The pressure-velocity coupling is explicit: above about :math:`0.5\,\alpha\varepsilon`
+    (:math:`\alpha = \beta = 0.1`, :math:`\varepsilon = 0.05`) the radius oscillates from
+    step to step (tests/test_timestep.py); the automatic step stays below
+    :math:`0.3\,\alpha\varepsilon`.
     """
 
     name = "paper"
@@ -98,7 +108,10 @@ class PaperCoupling(Coupling):
         return np.pi / (4.0 * alpha) * u
 
     def curvature_weight(self, phi, epsilon):
-        return 2.0 / (np.pi * epsilon) * (1.0 - phi * phi)
+        phi = np.ascontiguousarray(phi, dtype=np.float64)
+        out = np.empty(phi.shape)
+        _scaled_gap(phi.ravel(), 2.0 / (np.pi * epsilon), out.ravel())
+        return out
 
     def initial_curvature(self, kappa, phi):
         return kappa

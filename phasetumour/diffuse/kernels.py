@@ -122,6 +122,14 @@ def phase_checks(phi, phi_old, margin, boundary, guard):
 
 
 @jit
+def masked_copy(u, phi, out):
+    r"""``out``: ``u``, zero where :math:`\varphi \le -1` (the pressure outside the
+    tissue)."""
+    for i in range(u.size):
+        out[i] = 0.0 if phi[i] <= -1.0 else u[i]
+
+
+@jit
 def allen_cahn_inverse_diagonal(indptr, weight, area, mass, diffusion, out):
     r"""Reciprocal of the diagonal :math:`a_{ii} = |C_i|\,m + b\varepsilon\sum_f \ell_f/d_f` of
     the Allen-Cahn matrix of :func:`projected_sor_rows`, with

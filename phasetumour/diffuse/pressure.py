@@ -45,7 +45,7 @@ import scipy.sparse as sp
 
 from ..core.errors import SimulationError
 from .couplings import coupling as get_coupling
-from .kernels import assemble_pressure
+from .kernels import assemble_pressure, masked_copy
 from .multigrid import Multigrid
 
 
@@ -243,6 +243,6 @@ class PressureSolver:
             # tol and takes several times as many
             self._coarse_iterations = self.maxiter if fresh else iterations
         solve = time.perf_counter() - start - setup
-        masked = u.copy()
-        masked[phi <= -1.0] = 0.0
+        masked = np.empty(n)
+        masked_copy(u, phi, masked)
         return masked, PressureInfo(iterations, fresh, setup, solve, residual, initial)
