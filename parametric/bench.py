@@ -20,7 +20,6 @@ Timings are only comparable within one invocation; set OPENBLAS_NUM_THREADS=1.
 
 import json
 import time
-from pathlib import Path
 
 import numpy as np
 

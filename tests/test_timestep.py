@@ -9,7 +9,6 @@ import pytest
 from phasetumour.commands.cli import main
 from phasetumour.core.model import Model, radial_radius
 from phasetumour.core.runfile import read_run
-from phasetumour.core.timeloop import run
 from phasetumour.diffuse.timestep import StepControl, step_bound
 from phasetumour.scenario import ScenarioError, load_scenario
 

@@ -69,7 +69,6 @@ def cmd_plot(args):
 
 
 def cmd_compare(args):
-    from .compare import compare_figure, format_rows
     from .figures import is_3d_run, save
 
     a, b = load(args.a), load(args.b)
@@ -78,6 +77,8 @@ def cmd_compare(args):
     if is_3d_run(a):  # volumes and the distance of the surfaces (graphics/compare3d.py)
         from .compare3d import compare_figure_3d as compare_figure
         from .compare3d import format_rows_3d as format_rows
+    else:
+        from .compare import compare_figure, format_rows
     times = check_times(b, check_times(a, args.times))
     try:
         fig, rows = compare_figure(a, b, times)
