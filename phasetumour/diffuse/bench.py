@@ -51,10 +51,13 @@ SCALING_STEPS = 30
 
 class WorkClock:
     """Tracker: the wall time of every step with its diagnostics and, every ``every``
-    steps, that step's time over the median time of ``repeats`` products of its pressure
-    matrix with a vector (the product's own timing is left out of the steps')."""
+    steps, the median time of ``repeats`` products of the step's pressure matrix with a
+    vector (left out of the steps' times). Each step's work units are its time over the
+    product timed next after it, so every step counts, paired with a product taken
+    within ``every`` steps of it while the machine's speed drifts: with a sample every
+    tenth step, the medians of a 50-step stretch rested on five pairs."""
 
-    def __init__(self, stepper, every=10, repeats=15):
+    def __init__(self, stepper, every=2, repeats=9):
         self.stepper, self.every, self.repeats = stepper, every, repeats
         self.seconds, self.cells, self.units, self.products = [], [], [], []
         self.diagnostics = 0.0
@@ -70,10 +73,12 @@ class WorkClock:
         self.seconds.append(now - self._last)
         self.cells.append(state.grid.n_cells)
         if len(self.seconds) % self.every == 0:
-            product = self.product_seconds()
-            self.products.append(product)
-            self.units.append(self.seconds[-1] / product)
+            self._pair(self.product_seconds())
         self._last = time.perf_counter()
+
+    def _pair(self, product):
+        self.products.append(product)
+        self.units.extend(s / product for s in self.seconds[len(self.units):])
 
     def product_seconds(self):
         matrix = self.stepper.pressure.matrix
@@ -86,7 +91,8 @@ class WorkClock:
         return float(np.median(times))
 
     def finish(self, state, reason):
-        pass
+        if len(self.units) < len(self.seconds):  # the last steps, since the last product
+            self._pair(self.product_seconds())
 
 
 def measure(scenario, t_start=0.0, quiet=False):
@@ -121,8 +127,7 @@ def measure(scenario, t_start=0.0, quiet=False):
               "split": {k: timings[k] / steps for k in PARTS},
               "split_work_units": {k: timings[k] / steps / product for k in PARTS},
               "product_seconds": product,
-              "work_units_per_step": float(np.median(clock.units)) if clock.units else
-              float(np.median(clock.seconds)) / product,
+              "work_units_per_step": float(np.median(clock.units)),
               "regrids": stepper.regrids,
               # (step, threads) at each switch of the kernels' thread count
               "thread_choices": tuner.choices}
