@@ -103,10 +103,18 @@ def test_phase_checks_are_the_numpy_tests(setting, case):
         margin[np.flatnonzero(np.abs(phi) < 1.0)[5]] = 0.01
     old = np.clip(phi + 0.05 * rng.normal(size=grid.n_cells), -1.0, 1.0)
     band = np.abs(phi) < 1.0
+    kappa = rng.normal(size=grid.n_cells)
     expected = (bool(np.any(band & boundary)), bool(np.any(phi > -1.0)),
-                bool(np.any(margin[band] < 0.1)), float(np.max(np.abs(phi - old))))
-    assert kernels.phase_checks(phi, old, margin, boundary, 0.1) == expected
+                bool(np.any(margin[band] < 0.1)), float(np.max(np.abs(phi - old))), True)
+    assert kernels.phase_checks(phi, old, margin, boundary, 0.1, kappa) == expected
     assert expected[:3] == (case == "boundary", case != "vanished", case == "near")
+    # a NaN or an Inf in either field, where the others are the numpy tests' own
+    for field, value in (("phi", np.nan), ("kappa", np.inf), ("kappa", -np.inf)):
+        bad_phi, bad_kappa = phi.copy(), kappa.copy()
+        (bad_phi if field == "phi" else bad_kappa)[7] = value
+        assert not kernels.phase_checks(bad_phi, old, margin, boundary, 0.1, bad_kappa)[4]
+    huge = np.full(grid.n_cells, 1e308)  # finite, though its sum overflows
+    assert kernels.phase_checks(phi, old, margin, boundary, 0.1, huge)[4]
 
 
 @pytest.mark.parametrize("coupling", ["paper", "consistent"])

@@ -101,15 +101,17 @@ def allen_cahn_start(phi_old, before, ratio, extrapolate, area, forcing, rate, p
 
 
 @jit
-def phase_checks(phi, phi_old, margin, boundary, guard):
-    r"""What a step checks of its new :math:`\varphi`, in one pass: whether the band
-    :math:`|\varphi| < 1` touches a cell on the ``boundary`` of the box, whether any
-    tissue (:math:`\varphi > -1`) is left, whether the band comes closer than ``guard``
-    to a coarser cell (``margin``, the regrid's test), and the largest change from
-    ``phi_old`` (the automatic step's measure)."""
+def phase_checks(phi, phi_old, margin, boundary, guard, kappa):
+    r"""What a step checks of its new :math:`\varphi` (and :math:`\tilde\kappa`), in one
+    pass: whether the band :math:`|\varphi| < 1` touches a cell on the ``boundary`` of
+    the box, whether any tissue (:math:`\varphi > -1`) is left, whether the band comes
+    closer than ``guard`` to a coarser cell (``margin``, the regrid's test), the largest
+    change from ``phi_old`` (the automatic step's measure), and whether ``phi`` and
+    ``kappa`` are finite (the others mean nothing where they are not)."""
     touches = False
     tissue = False
     near = False
+    finite = True
     change = 0.0
     for i in range(phi.size):
         p = phi[i]
@@ -118,7 +120,8 @@ def phase_checks(phi, phi_old, margin, boundary, guard):
             near = near or margin[i] < guard
         tissue = tissue or p > -1.0
         change = max(change, abs(p - phi_old[i]))
-    return touches, tissue, near, change
+        finite = finite and np.isfinite(p) and np.isfinite(kappa[i])
+    return touches, tissue, near, change, finite
 
 
 @jit

@@ -134,7 +134,10 @@ class PhaseFieldStepper:
             kappa = self.allen_cahn.curvature(phi, state.phi, state.u, state.kappa_tilde, dt,
                                               forcing=self.allen_cahn.last_forcing)
         self.timings["allen_cahn"] += time.perf_counter() - start
-        require_finite(phi=phi, kappa=kappa)  # before the regrid and the pressure meet it
+        checks = phase_checks(phi, state.phi, state.margin, state.grid.on_boundary(),
+                              self.guard, kappa)
+        if not checks[4]:  # before the regrid and the pressure meet it
+            require_finite(phi=phi, kappa=kappa)
         self.last["ac_sweeps"] = self.allen_cahn.last_sweeps
         self.last["ac_residual"] = self.allen_cahn.last_residual
         self.last["dt"] = dt
@@ -143,8 +146,6 @@ class PhaseFieldStepper:
         else:
             t = (state.step + 1) * dt
         new = State(t, state.step + 1, state.grid, phi, state.u, kappa, state.margin)
-        checks = phase_checks(phi, state.phi, state.margin, state.grid.on_boundary(),
-                              self.guard)
         if self.control.adaptive:
             self.control.update(checks[3], dt)
         self._refuse(new, *checks[:2])
@@ -184,8 +185,9 @@ class PhaseFieldStepper:
         self.last["pressure_residual"] = info.residual
 
     def _check(self, state):
-        touches, tissue, _, _ = phase_checks(state.phi, state.phi, state.margin,
-                                             state.grid.on_boundary(), self.guard)
+        touches, tissue, _, _, _ = phase_checks(state.phi, state.phi, state.margin,
+                                                state.grid.on_boundary(), self.guard,
+                                                state.kappa_tilde)
         self._refuse(state, touches, tissue)
 
     @staticmethod
