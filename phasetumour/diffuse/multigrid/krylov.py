@@ -43,8 +43,30 @@ def _update(u, r, p, q, a, copy, n, partial):
         partial[blk] = s
 
 
+def _residual(indptr, indices, data, active, u, rhs, r, copy, n, partial_rr, partial_bb):
+    # r = rhs - A u, copy = r, and each block's shares of r.r and rhs.rhs
+    for blk in prange(partial_rr.size):
+        rr = 0.0
+        bb = 0.0
+        for i in range(unsigned(blk * BLOCK), unsigned(min(n, (blk + 1) * BLOCK))):
+            if not active[i]:
+                t = u[i]
+            else:
+                t = 0.0
+                for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+                    t += data[k] * u[unsigned(indices[k])]
+            ri = rhs[i] - t
+            r[i] = ri
+            copy[i] = ri
+            rr += ri * ri
+            bb += rhs[i] * rhs[i]
+        partial_rr[blk] = rr
+        partial_bb[blk] = bb
+
+
 _product_serial, _product_parallel = twin(_product)
 _update_serial, _update_parallel = twin(_update)
+_residual_serial, _residual_parallel = twin(_residual)
 
 
 @jit
@@ -65,6 +87,22 @@ def product_dot(indptr, indices, data, active, x, y, n):
     else:
         _product_serial(indptr, indices, data, active, x, y, n, partial)
     return _total(partial)
+
+
+@jit
+def residual_norms(indptr, indices, data, active, u, rhs, r, copy, n):
+    """``r = rhs - A u`` and ``copy = r`` on level 0, and the squared norms of ``rhs``
+    and ``r``, each added block by block as :func:`~phasetumour.core.parallel.dot`
+    adds them (one pass where a product, a difference and two inner products took
+    four)."""
+    partial_rr, partial_bb = np.empty(n_blocks(n)), np.empty(n_blocks(n))
+    if n >= PARALLEL_MIN:
+        _residual_parallel(indptr, indices, data, active, u, rhs, r, copy, n, partial_rr,
+                           partial_bb)
+    else:
+        _residual_serial(indptr, indices, data, active, u, rhs, r, copy, n, partial_rr,
+                         partial_bb)
+    return _total(partial_bb), _total(partial_rr)
 
 
 @jit
@@ -97,12 +135,7 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
         p[i] = 0.0  # so the first update, with beta = 0, is p = z exactly
         if not active[i]:
             u[i] = 0.0
-    product_dot(pattern, indices, data, active, u, q, n)
-    for i in range(n):
-        r[i] = rhs[i] - q[i]
-        bs[i] = r[i]
-    norm_b = dot(rhs, rhs, n)
-    norm_r = dot(r, r, n)
+    norm_b, norm_r = residual_norms(pattern, indices, data, active, u, rhs, r, bs, n)
     if norm_b == 0.0:
         norm_b = 1.0
     norm_r0 = norm_r
