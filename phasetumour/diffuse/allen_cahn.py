@@ -84,9 +84,8 @@ class AllenCahn:
         self.max_rounds = 50
         self._previous = None
         self.last_forcing = None  # the forcing of the last step, for its curvature
-        self._diagonal_of, self._diagonal_dt = None, None
+        self._operator_of = None  # (grid, dt) of the kept reciprocal diagonal and omega
         self._work = None
-        self._omega_on, self._omega_dt, self._omega = None, None, None
 
     def relaxation(self, h, dt=None, dim=2):
         """The over-relaxation factor used on a grid of ``dim`` dimensions whose finest
@@ -153,10 +152,9 @@ class AllenCahn:
         allen_cahn_start(phi_old, phi_old if before is None else before, ratio,
                          before is not None, grid.area, forcing, self.epsilon / dt, phi,
                          source, seed)
-        inverse = self._inverse_diagonal(grid, dt)
+        inverse, omega = self._operator(grid, dt)
         diffusion = self.b * self.epsilon
         st = grid.stencil
-        omega = self._relaxation_on(grid, dt)
         dilate(st.indptr, st.indices, seed, swept)
         sweeps = 0
         for _ in range(self.max_rounds):
@@ -200,13 +198,6 @@ class AllenCahn:
             self._previous = (grid, np.array(arrays["previous_phi"], dtype=np.float64),
                               float(attrs["previous_dt"]))
 
-    def _relaxation_on(self, grid, dt):
-        """:meth:`relaxation` for ``grid`` and ``dt``, kept while both are."""
-        if self._omega_on is not grid or self._omega_dt != dt:
-            self._omega = self.relaxation(grid.h.min(), dt, grid.dim)
-            self._omega_on, self._omega_dt = grid, dt
-        return self._omega
-
     def _work_arrays(self, grid):
         """The right-hand side, seed, swept cells and residual of a step on ``grid``,
         kept while the grid is (a step's work allocates nothing but the new phi)."""
@@ -216,16 +207,18 @@ class AllenCahn:
                           np.empty(n, dtype=np.bool_), np.empty(n))
         return self._work[1:]
 
-    def _inverse_diagonal(self, grid, dt):
-        """The reciprocal of the matrix diagonal on ``grid`` for the step ``dt`` (kept
-        while both are)."""
-        if self._diagonal_of is not grid or self._diagonal_dt != dt:
-            self._diagonal_values = np.empty(grid.n_cells)
+    def _operator(self, grid, dt):
+        """The reciprocal of the matrix diagonal and the over-relaxation factor
+        (:meth:`relaxation`) on ``grid`` for the step ``dt``, kept while both are."""
+        if self._operator_of is None or self._operator_of[0] is not grid \
+                or self._operator_of[1] != dt:
+            inverse = np.empty(grid.n_cells)
             allen_cahn_inverse_diagonal(grid.stencil.indptr, grid.stencil.weight, grid.area,
                                         self.epsilon / dt - self.b / self.epsilon,
-                                        self.b * self.epsilon, self._diagonal_values)
-            self._diagonal_of, self._diagonal_dt = grid, dt
-        return self._diagonal_values
+                                        self.b * self.epsilon, inverse)
+            self._operator_of = (grid, dt, inverse,
+                                 self.relaxation(grid.h.min(), dt, grid.dim))
+        return self._operator_of[2:]
 
     def _before(self, grid, dt):
         r"""What the start of the sweeps extrapolates from: :math:`\varphi^{n-1}` and
