@@ -44,6 +44,41 @@ def _gray(a, b, d, f):
     return 0
 
 
+# The helpers below are inlined into the counts' per-cell loops: called, they made the
+# full count twice as long (measured at 83k cells: 4.4-8.2 against 2.5-3.0 units).
+@jit(inline="always")
+def _has_lattice_neighbours(faces, c):
+    # c's eight neighbours on its own level exist (its w, e, s, n and their corners)
+    w, e, s, n = faces[c, 0], faces[c, 1], faces[c, 2], faces[c, 3]
+    if w < 0 or e < 0 or s < 0 or n < 0:
+        return False
+    return faces[w, 2] >= 0 and faces[w, 3] >= 0 and faces[e, 2] >= 0 and faces[e, 3] >= 0
+
+
+@jit(inline="always")
+def _unresolved(level, faces, finest, c):
+    # c is off the finest lattice or lacks one of its eight neighbours on it
+    return level[c] != finest or not _has_lattice_neighbours(faces, c)
+
+
+@jit(inline="always")
+def _on_edge(indptr, indices, tissue, c):
+    # c is a tissue pixel with a face neighbour outside (tissue: phi, or flags, > 0)
+    if not tissue[c] > 0:
+        return False
+    for k in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
+        if not tissue[unsigned(indices[k])] > 0:
+            return True
+    return False
+
+
+@jit(inline="always")
+def _block(faces, tissue, a):
+    # Gray's count of the block whose lower-left pixel is a (its pixels exist)
+    e, n = faces[a, 1], faces[a, 3]
+    return _gray(tissue[a] > 0, tissue[e] > 0, tissue[n] > 0, tissue[faces[e, 3]] > 0)
+
+
 @jit
 def euler_blocks(indptr, indices, level, faces, phi, finest):
     """Gray's sum :math:`n_1 - n_3 + 2n_d` over the mixed 2x2 blocks of the finest
@@ -56,57 +91,20 @@ def euler_blocks(indptr, indices, level, faces, phi, finest):
     rows of ``faces`` (the grid's :attr:`~phasetumour.grid.tree.Tree.face_neighbours`:
     its own, its west and its east neighbour's).
     """
-    n_cells = level.size
-    visited = np.zeros(n_cells, dtype=np.bool_)
+    visited = np.zeros(level.size, dtype=np.bool_)
     total = 0
-    for c in range(n_cells):
-        if not phi[c] > 0.0:
+    for c in range(level.size):
+        if not _on_edge(indptr, indices, phi, c):
             continue
-        edge = False
-        for k in range(unsigned(indptr[c]), unsigned(indptr[c + 1])):
-            if not phi[unsigned(indices[k])] > 0.0:
-                edge = True
-                break
-        if not edge:
-            continue
-        if level[c] != finest:
-            return NOT_FINEST
-        w, e, s, n = faces[c, 0], faces[c, 1], faces[c, 2], faces[c, 3]
-        if w < 0 or e < 0 or s < 0 or n < 0:
-            return NOT_FINEST
-        sw, nw, se, ne = faces[w, 2], faces[w, 3], faces[e, 2], faces[e, 3]
-        if sw < 0 or nw < 0 or se < 0 or ne < 0:
+        if _unresolved(level, faces, finest, c):
             return NOT_FINEST
         # the blocks anchored (by their lower-left pixel) at c, w, s and sw
-        if not visited[c]:
-            visited[c] = True
-            total += _gray(True, phi[e] > 0.0, phi[n] > 0.0, phi[ne] > 0.0)
-        if not visited[w]:
-            visited[w] = True
-            total += _gray(phi[w] > 0.0, True, phi[nw] > 0.0, phi[n] > 0.0)
-        if not visited[s]:
-            visited[s] = True
-            total += _gray(phi[s] > 0.0, phi[se] > 0.0, True, phi[e] > 0.0)
-        if not visited[sw]:
-            visited[sw] = True
-            total += _gray(phi[sw] > 0.0, phi[s] > 0.0, phi[w] > 0.0, True)
+        w, s = faces[c, 0], faces[c, 2]
+        for a in (c, w, s, faces[w, 2]):
+            if not visited[a]:
+                visited[a] = True
+                total += _block(faces, phi, a)
     return total
-
-
-@jit
-def _has_lattice_neighbours(faces, c):
-    # c's eight neighbours on its own level exist (its w, e, s, n and their corners)
-    w, e, s, n = faces[c, 0], faces[c, 1], faces[c, 2], faces[c, 3]
-    if w < 0 or e < 0 or s < 0 or n < 0:
-        return False
-    return faces[w, 2] >= 0 and faces[w, 3] >= 0 and faces[e, 2] >= 0 and faces[e, 3] >= 0
-
-
-@jit
-def _block(faces, tissue, a):
-    # Gray's count of the block whose lower-left pixel is a (its pixels exist)
-    e, n = faces[a, 1], faces[a, 3]
-    return _gray(tissue[a], tissue[e], tissue[n], tissue[faces[e, 3]])
 
 
 @jit
@@ -124,18 +122,13 @@ def euler_update(indptr, indices, level, faces, phi, finest, tissue, seen):
             count += 1
     for m in range(count):
         c = flipped[m]
-        if level[c] != finest or not _has_lattice_neighbours(faces, c):
+        if _unresolved(level, faces, finest, c):
             return NOT_FINEST
         # the pixels whose edge status may have changed: c and its face neighbours
         for q in range(-1, 4):
             p = c if q < 0 else faces[c, q]
-            if not phi[p] > 0.0:
-                continue
-            for k in range(unsigned(indptr[p]), unsigned(indptr[p + 1])):
-                if not phi[unsigned(indices[k])] > 0.0:
-                    if level[p] != finest or not _has_lattice_neighbours(faces, p):
-                        return NOT_FINEST
-                    break
+            if _on_edge(indptr, indices, phi, p) and _unresolved(level, faces, finest, p):
+                return NOT_FINEST
     # the four blocks around each flipped pixel, anchored at it and at its w, s, sw
     change = 0
     for m in range(count):
