@@ -8,7 +8,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from phasetumour.core.parallel import BLOCK, PARALLEL_MIN, dot, threads
-from phasetumour.diffuse.multigrid import as_pyamg
+from phasetumour.diffuse.multigrid import FLUX_SCALE, OMEGA, Multigrid, as_pyamg
 from phasetumour.diffuse.phasefield import initial_phi
 from phasetumour.diffuse.pressure import PressureSolver
 from phasetumour.grid.refinement import Levels, grid_for_shape
@@ -61,9 +61,27 @@ def test_the_solve_assembles_level_0_in_place_as_the_grid_order_matrix_gathered(
     assert 0 < gathered[1].sum() < n
 
 
-def test_coarse_levels_are_galerkin_products_on_the_active_cells(problem):
+def scaled_galerkin(fine, P, coarse_active, scale):
+    """The numpy reference of kernels.galerkin: P^T A P with its flux part (everything
+    but the row sums, which are the reaction) scaled, identity rows where inactive."""
+    coarse = (P.T @ fine @ P).toarray()
+    reaction = coarse.sum(axis=1)
+    coarse *= scale
+    coarse[np.diag_indices_from(coarse)] += reaction - coarse.sum(axis=1)
+    coarse[~coarse_active, ~coarse_active] = 1.0
+    return coarse
+
+
+@pytest.mark.parametrize("scale", [None, 1.0])
+def test_coarse_levels_are_scaled_galerkin_products_on_the_active_cells(problem, scale):
+    """Each coarse level is P^T A P of the level above with the flux scaled by
+    flux_scale (the default, and 1: the Galerkin products themselves)."""
     grid, solver, A, _ = problem
     mg = solver.multigrid
+    if scale is not None:
+        mg = Multigrid(grid, flux_scale=scale)
+        mg.refresh(A.data)
+    scale = mg.flux_scale
     h = mg.hierarchy
     assert h.n_levels >= 4 and h.sizes[-1] <= 64
     active = mg.active[:grid.n_cells].astype(bool)
@@ -79,17 +97,36 @@ def test_coarse_levels_are_galerkin_products_on_the_active_cells(problem):
         act = mg.active[h.cell_offset[lev]:h.cell_offset[lev + 1]].astype(float)
         P = sp.csr_matrix((act, (np.arange(n), h.level_aggregate(lev))),
                           shape=(n, h.sizes[lev + 1]))
-        expected = (P.T @ fine @ P).toarray()
         coarse_active = mg.active[h.cell_offset[lev + 1]:h.cell_offset[lev + 2]].astype(bool)
-        expected[~coarse_active, ~coarse_active] = 1.0
+        expected = scaled_galerkin(fine, P, coarse_active, scale)
         indptr, indices = h.level_pattern(lev + 1)
         data = mg.data[h.nnz_offset[lev + 1]:h.nnz_offset[lev + 2]]
         coarse = sp.csr_matrix((data, indices, indptr - indptr[0]),
                                shape=(h.sizes[lev + 1],) * 2)
         assert np.abs(coarse.toarray() - expected).max() < 1e-12 * np.abs(expected).max()
-        # the coarse operator of an M-matrix stays symmetric
+        # the coarse operator of an M-matrix stays symmetric, and an M-matrix
         assert abs(coarse - coarse.T).max() < 1e-14 * abs(coarse).max()
-        fine = coarse
+        off = coarse - sp.diags(coarse.diagonal())
+        assert off.max() <= 0.0
+        assert np.all(coarse.diagonal() >= -off.sum(axis=1).A1 * (1 - 1e-12))
+        fine = sp.csr_matrix(expected)
+
+
+def test_scaling_the_coarse_flux_cuts_cg_iterations():
+    """From zero to 1e-8 on the test problem: the flux scaled by FLUX_SCALE (no
+    over-correction) against the Galerkin products with the earlier over-correction of
+    1.2 and with none (measured: 11 against 14 and 17)."""
+    grid, solver, A, b = pressure_problem(0.05)
+    counts = {}
+    for scale, omega in ((FLUX_SCALE, OMEGA), (1.0, 1.2), (1.0, 1.0)):
+        mg = Multigrid(grid, omega=omega, flux_scale=scale)
+        mg.refresh(A.data)
+        u = np.zeros(grid.n_cells)
+        counts[scale, omega], residual, _ = mg.cg(b, u, 1e-8, 0.0, 200)
+        assert residual <= 1e-8
+    print("CG iterations (flux scale, omega):", counts)
+    assert OMEGA == 1.0 and 0.5 <= FLUX_SCALE < 1.0
+    assert counts[FLUX_SCALE, OMEGA] < min(counts[1.0, 1.2], counts[1.0, 1.0])
 
 
 def test_compiled_vcycle_matches_pyamg_on_the_same_levels(problem):
@@ -109,8 +146,9 @@ def test_compiled_vcycle_matches_pyamg_on_the_same_levels(problem):
 
 def test_cg_iterations_do_not_grow_with_refinement():
     """From zero to 1e-8: the count at h/4 (9 times the cells) stays within twice that
-    at h (measured: 14 and 24). Piecewise-constant interpolation is not an optimal
-    multigrid, so the count does grow slowly with the levels."""
+    at h (measured: 11 and 14; 14 and 24 with the Galerkin products over-corrected by
+    1.2). Piecewise-constant interpolation is not an optimal multigrid, so the count
+    does grow slowly with the levels."""
     counts = []
     for h_fine in (0.05, 0.0125):
         grid, solver, A, b = pressure_problem(h_fine)
@@ -157,21 +195,58 @@ def test_a_lagged_coarse_refresh_keeps_an_spd_cycle_and_cg_converges():
     mg.refresh(A2.data)
     full, _, _ = mg.cg(b2, u_full, 1e-10, 0.0, 200)
     print(f"CG iterations: lagged coarse levels {iterations}, refreshed {full}")
-    # the lag costs iterations (measured 25 against 18 for this shift of over half a
+    # the lag costs iterations (measured 22 against 13 for this shift of over half a
     # cell, far more than a time step moves the front): a regression guard
     assert iterations <= 2 * full
+
+
+@pytest.mark.parametrize("shift", [0.005, 0.01, 0.03])
+def test_a_short_warm_solve_corrects_the_tissues_offset(shift):
+    """Warm-started from the solution for one phi, a solve for phi moved by ``shift``
+    (a tenth to six tenths of a cell) stopped at a residual cut of 0.3, as the pressure
+    solver's are. The start's error is nearly one constant over the tissue; CG's few
+    iterations leave part of it, and the Galerkin correction along the tissue's
+    indicator removes it. Against a direct solve, the error's mean over the band as a
+    fraction of the start's, corrected and not, measured: 0.0035 and 0.051, 0.0006 and
+    0.041 for the moves below half a cell; 0.0055 and 0.0026 for 0.6 of a cell (the
+    mode is then no longer the error's bulk). The energy norm of the error is never
+    larger: the correction is a Galerkin projection."""
+    grid, solver, A1, b1 = pressure_problem(0.05)
+    mg = solver.multigrid
+    start = sla.spsolve(A1.tocsc(), b1)
+    sdf = lambda x, y: 0.9 - np.hypot(x / 1.2 - shift, y)  # noqa: E731
+    phi2 = initial_phi(sdf(grid.x, grid.y), EPS)
+    A2, b2 = solver.assemble(phi2, np.zeros(grid.n_cells))
+    A2, b2 = A2.copy(), b2.copy()
+    mg.refresh(A2.data)
+    exact = sla.spsolve(A2.tocsc(), b2)
+    band = np.abs(phi2) < 1
+    results = {}
+    for tissue in (phi2 > -1, None):
+        u = start.copy()
+        iterations, residual, initial = mg.cg(b2, u, 1e-12, 0.3, 200, tissue=tissue)
+        assert 0 < iterations <= 3 and residual <= 0.3 * initial
+        e = u - exact
+        results[tissue is None] = (np.mean(e[band]) / np.mean((start - exact)[band]),
+                                   e @ A2 @ e, iterations)
+    print(f"band mean error over the start's, energy, iterations (corrected, not): {results}")
+    (mean, energy, its), (mean_raw, energy_raw, its_raw) = results[False], results[True]
+    assert its == its_raw and energy <= energy_raw and abs(mean) < 0.01
+    if shift < 0.5 * grid.h.min():
+        assert abs(mean) < 0.1 * abs(mean_raw)
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="one core: nothing to share")
 def test_the_cycle_and_cg_are_the_same_to_the_bit_on_one_thread_and_two():
     """Above PARALLEL_MIN cells the sweeps run colour by colour on all threads, the
-    Galerkin sums coarse row by coarse row and the inner products by fixed blocks: none
-    of it may depend on the number of threads."""
+    Galerkin sums coarse row by coarse row and the inner products (and the tissue
+    offset's sums) by fixed blocks: none of it may depend on the number of threads."""
     grid, solver, A, b = pressure_problem(0.02)
     mg = solver.multigrid
     h = mg.hierarchy
     assert np.diff(h.colour_start[h.colour_ptr[0]:h.colour_ptr[1]]).max() >= PARALLEL_MIN
     assert h.sizes[1] >= PARALLEL_MIN and grid.n_cells >= 4 * BLOCK
+    band = np.random.default_rng(4).random(grid.n_cells) < 0.6
     results = []
     for count in (1, 2):
         with threads(count):
@@ -180,10 +255,16 @@ def test_the_cycle_and_cg_are_the_same_to_the_bit_on_one_thread_and_two():
             cycle = mg.vcycle(b)
             u = np.zeros(grid.n_cells)
             iterations, residual, _ = mg.cg(b, u, 1e-10, 0.0, 200)
-            results.append((levels, cycle, u, iterations, residual, dot(b, u, b.size)))
-    (levels1, *rest1), (levels2, *rest2) = results
-    for one, two in zip(levels1 + tuple(rest1[:2]), levels2 + tuple(rest2[:2])):
+            # and a short solve with the tissue's offset, whose sums run on all threads
+            v = np.zeros(grid.n_cells)
+            by_band = mg.cg(b, v, 1e-10, 0.01, 200, tissue=band)
+            results.append((levels, (cycle, u, v), (iterations, residual, by_band,
+                                                    dot(b, u, b.size))))
+    (levels1, vectors1, numbers1), (levels2, vectors2, numbers2) = results
+    for one, two in zip(levels1 + vectors1, levels2 + vectors2):
         assert np.array_equal(one, two)
-    assert rest1[2:] == rest2[2:] and rest1[3] <= 1e-10
+    assert numbers1 == numbers2 and numbers1[1] <= 1e-10
+    short_iterations, short_residual, _ = numbers1[2]
+    assert 0 < short_iterations < numbers1[0] and short_residual > 1e-10
     # and the blocks add up to the sum: dot against numpy's to rounding
     assert abs(dot(b, u, b.size) - b @ u) <= 1e-12 * abs(b) @ abs(u)

@@ -8,10 +8,11 @@ r"""The diffuse-domain Robin pressure solve (``equation_phase_FEM_u``).
 then :math:`u^n := 0` where :math:`\varphi^n = -1`. The SPD M-matrix is solved by CG
 preconditioned with one V-cycle of the quadtree's own multigrid
 (:mod:`phasetumour.diffuse.multigrid`): the interpolation is parent-to-children, fixed while the
-grid is, and the coarse operators are Galerkin sums, rebuilt at the cost of about five
-matrix-vector products every fourth step (or sooner when CG slows), so nothing is set up
-per step and no hierarchy ages.
-The whole CG runs in one compiled call.
+grid is, and the coarse operators are Galerkin sums with their flux scaled, rebuilt at
+the cost of about five matrix-vector products every fourth step (or sooner when CG
+slows), so nothing is set up per step and no hierarchy ages. The whole CG runs in one
+compiled call, and ends with the Galerkin correction of the pressure's offset over the
+tissue (:math:`\varphi > -1`), the mode a few iterations leave.
 
 Stopping rule. Each solve is warm-started from the previous step's pressure (before
 the masking where :math:`\varphi = -1`), whose residual is what one step changed. A
@@ -23,18 +24,17 @@ pressure carried over from the old one and stops at the same residual as the sol
 before it: ``step_tol`` times their last warm start's (relative to the right-hand
 side). A solve with nothing to go by, the first of a run (or a new grid before any
 warm solve), goes to ``tol``.
-Measured on three radial scenarios to t = 0.5 (radial-a1-b0.1, its consistent twin and
-radial-a1-g0.1): ``step_tol = 0.1`` moved the relative radius error by at most 6e-7
-against solving every step to 1e-8, with 3.1 CG iterations a step instead of 10 to 12;
-0.3 (the default) moved it by 4e-6 with 2.1 iterations. On radial-a0.1-b0.1-consistent
-(epsilon = 0.01) to t = 0.1 the radius error is -5.5498e-4 solved to 1e-8 every step,
--5.5497e-4 with 0.1 and -5.5477e-4 with 0.3 (2.67 iterations a step).
+Measured on radial-a0.1-b0.1-consistent (epsilon = 0.01) to t = 0.1: the radius error
+is -5.54998e-4 solved to 1e-8 every step, -5.52673e-4 with 0.3 (1.97 iterations a step;
+without the offset's correction -5.43893e-4 in 2.48). The earlier cycle (unscaled
+Galerkin products, over-corrected) gave -5.54132e-4 in 2.72 iterations (docs/design.md
+§5.2).
 
 The rule watches the residual, which is mostly the high-frequency change the step made
 next to the band; a smoother cycle meets it sooner while the smooth error, the one the
 velocity feels, is left. Two Gauss-Seidel sweeps on the finest level instead of one met
-0.3 in 1.78 iterations instead of 2.67, and moved that radius error to -6.17e-4, 11 %
-of it; so the cycle keeps one sweep (docs/design.md §9.2).
+0.3 in 1.78 iterations instead of 2.67 (earlier cycle), and moved that radius error by
+11 %; so the cycle keeps one sweep (docs/design.md §9.2).
 """
 
 import time
@@ -227,7 +227,8 @@ class PressureSolver:
         else:
             tol, step_tol = self.tol, 0.0
         iterations, residual, initial = self.multigrid.cg(self._rhs0, u, tol, step_tol,
-                                                          self.maxiter, level0_rhs=True)
+                                                          self.maxiter, phi > -1.0,
+                                                          level0_rhs=True)
         target = max(tol, step_tol * initial)
         if not fresh:
             self._reference = initial

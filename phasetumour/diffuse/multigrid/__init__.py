@@ -15,13 +15,19 @@ from .reference import as_pyamg
 
 __all__ = ["Multigrid", "TreeHierarchy", "as_pyamg", "build_hierarchy"]
 
-# Over-correction of the coarse-grid step (kernels.vcycle). Mean CG iterations a step,
-# measured with pressure_step_tol = 0.1 over a stretch of each run, omega = 1.0 / 1.2 /
-# 1.5: radial-a0.1-b0.1-consistent (82k cells, 9 levels) 4.56 / 4.42 / 5.82; merging at
-# t = 0.5 (22.6k cells, 8 levels) - / 3.71 / 3.49; radial-a1-b0.1 - / 3.15 / 3.10. From
-# zero to 1e-8 on the first: 27 / 26 (at 1.3) / 33 and 55 at 1.9. The deeper the
-# hierarchy, the less over-correction pays.
-OMEGA = 1.2
+# The coarse operators' flux part, scaled (kernels.galerkin). Piecewise-constant
+# interpolation makes the Galerkin flux twice as stiff as the finite volumes of the
+# coarser tree (a coarse face sums the transmissibilities of the fine faces it covers,
+# but its centres are twice as far apart), in 2D and 3D, while the Robin reaction sums
+# right. Scaling the flux by s instead of the whole correction by an over-correction
+# omega (the earlier cycle: s = 1, omega = 1.2) cuts CG's iterations from zero to 1e-8
+# (measured on one state of each, s = 1 and omega = 1.2 / s = 0.55, 0.6, 0.65, 0.7 with
+# omega = 1): radial-a0.1-b0.1-consistent (83k cells) 23 / 16, 16, 16, 17; merging at
+# t = 0.6 (22.7k cells) 22 / 14, 14, 14, 15; oblate-spheroid-3d 18 / 14, 14, 14, 15;
+# radial-a1-b0.1 22 / 12, 13, 14, 16. Omega = 0.9 or 1.1 with these was worse on all
+# four but radial-a1-b0.1 (by one iteration at most). docs/design.md §5.1.
+FLUX_SCALE = 0.6
+OMEGA = 1.0
 
 
 class Multigrid:
@@ -34,9 +40,9 @@ class Multigrid:
     order.
     """
 
-    def __init__(self, grid, max_coarse=64, omega=OMEGA):
+    def __init__(self, grid, max_coarse=64, omega=OMEGA, flux_scale=FLUX_SCALE):
         self.hierarchy = h = build_hierarchy(grid, max_coarse)
-        self.omega = float(omega)
+        self.omega, self.flux_scale = float(omega), float(flux_scale)
         self.data = np.zeros(h.nnz_offset[-1])
         self.active = np.zeros(h.cell_offset[-1], dtype=np.int8)
         self._xs = np.zeros(h.cell_offset[-1])
@@ -44,6 +50,7 @@ class Multigrid:
         # the cycle's and CG's vectors over level 0, kept so a solve allocates nothing
         self._rs, self._v = np.empty(h.sizes[0]), np.empty(h.sizes[0])
         self._r, self._p, self._q = (np.empty(h.sizes[0]) for _ in range(3))
+        self._tissue = np.zeros(h.sizes[0], dtype=np.bool_)
         self.inverse = np.ones(h.cell_offset[-1])
         self.coarse_inverse = None
 
@@ -81,7 +88,7 @@ class Multigrid:
             return
         kernels.galerkin(h.sizes, h.cell_offset, h.nnz_offset, h.indptr, h.indices,
                          h.child_ptr, h.children, h.entry_map, h.diagonal, self.data,
-                         self.active)
+                         self.active, self.flux_scale)
         kernels.inverse_diagonal(h.diagonal, self.data, self.inverse, h.sizes[0],
                                  h.cell_offset[-1])
         try:
@@ -110,10 +117,11 @@ class Multigrid:
         x[h.permutation] = self._xs[:n]
         return x
 
-    def cg(self, rhs, u, rtol, rtol0, maxiter, level0_rhs=False):
+    def cg(self, rhs, u, rtol, rtol0, maxiter, tissue=None, level0_rhs=False):
         """Preconditioned CG in place on ``u`` (in the grid's order); see
         :func:`krylov.pcg`. ``rhs`` is in the grid's order, or in level 0's with
-        ``level0_rhs``."""
+        ``level0_rhs``; ``tissue`` is a boolean mask in the grid's order (or none) of
+        the cells whose common offset the solve corrects at its end."""
         perm = self.hierarchy.permutation
         v = self._v
         kernels.gather(u, perm, v)
@@ -122,7 +130,12 @@ class Multigrid:
         else:
             b = np.empty(perm.size)
             kernels.gather(rhs, perm, b)
-        result = krylov.pcg(*self._cycle, b, v, rtol, rtol0, maxiter, self._xs, self._bs,
-                            self._rs, self._r, self._p, self._q)
+        flags = self._tissue
+        if tissue is None:
+            flags[:] = False
+        else:
+            kernels.gather(np.asarray(tissue, dtype=np.bool_), perm, flags)
+        result = krylov.pcg(*self._cycle, b, v, rtol, rtol0, maxiter, flags, self._xs,
+                            self._bs, self._rs, self._r, self._p, self._q)
         kernels.scatter(v, perm, u)
         return result

@@ -15,10 +15,13 @@ operators are the Galerkin products
 a sum of fine entries into coarse ones along a map fixed with the grid, so refreshing
 all of them is one pass over the stored entries of every level
 (:func:`phasetumour.diffuse.multigrid.kernels.galerkin`; with the reciprocal diagonals and the
-coarsest inverse about ten products of :math:`A_0` with a vector, measured by ``bench``). For the two-point flux operator these
+coarsest inverse about ten products of :math:`A_0` with a vector, measured by ``bench``).
+For the two-point flux operator these
 are the finite-volume operators of the coarser trees, each face carrying the summed
 transmissibility of the fine faces it covers, and the sums of the Robin terms on the
-diagonal: the aggregates are the cells of the coarser quadtree.
+diagonal: the aggregates are the cells of the coarser quadtree. Their flux part is then
+scaled (``Multigrid.flux_scale``: a coarse face's centres are twice as far apart as the
+fine ones it sums), with the row sums kept, in the same pass.
 
 Gauss-Seidel visits the cells of each level colour by colour
 (:mod:`phasetumour.grid.colouring`; red-black on a uniform patch), which smooths at least

@@ -56,7 +56,7 @@ def mark_active(indptr, indices, data, active, n):
 
 
 def _galerkin_rows(cell_offset, nnz_offset, indptr, child_ptr, children, entry_map,
-                   diagonal, data, active, lev):
+                   diagonal, data, active, scale, lev):
     # coarse row I of level lev + 1 is the sum of its children's rows; it is active when
     # one of them is, else the identity
     c0, c1 = cell_offset[lev], cell_offset[lev + 1]
@@ -64,7 +64,8 @@ def _galerkin_rows(cell_offset, nnz_offset, indptr, child_ptr, children, entry_m
     f0, e0 = nnz_offset[lev], nnz_offset[lev + 1]
     q = c1 - cell_offset[1] + lev
     for I in prange(cell_offset[lev + 2] - c1):
-        for k in range(unsigned(e0 + indptr[pc + I]), unsigned(e0 + indptr[pc + I + 1])):
+        k0, k1 = unsigned(e0 + indptr[pc + I]), unsigned(e0 + indptr[pc + I + 1])
+        for k in range(k0, k1):
             data[k] = 0.0
         flag = 0
         for m in range(unsigned(child_ptr[q + I]), unsigned(child_ptr[q + I + 1])):
@@ -77,8 +78,17 @@ def _galerkin_rows(cell_offset, nnz_offset, indptr, child_ptr, children, entry_m
             for k in range(unsigned(f0 + indptr[p0 + i]), unsigned(f0 + indptr[p0 + i + 1])):
                 data[unsigned(e0 + entry_map[k])] += data[k]
         active[c1 + I] = flag
+        d = unsigned(diagonal[c1 + I])
         if not flag:
-            data[unsigned(diagonal[c1 + I])] = 1.0
+            data[d] = 1.0
+        elif scale != 1.0:
+            # the row sum is the reaction (the flux part sums to zero): it stays, the
+            # flux is scaled
+            total, own = 0.0, data[d]
+            for k in range(k0, k1):
+                total += data[k]
+                data[k] *= scale
+            data[d] = total - scale * (total - own)
 
 
 _galerkin_rows_serial, _galerkin_rows_parallel = twin(_galerkin_rows)
@@ -86,19 +96,25 @@ _galerkin_rows_serial, _galerkin_rows_parallel = twin(_galerkin_rows)
 
 @jit
 def galerkin(sizes, cell_offset, nnz_offset, indptr, indices, child_ptr, children,
-             entry_map, diagonal, data, active):
+             entry_map, diagonal, data, active, scale):
     r"""Fill every coarse level in place from level 0 and its ``active`` flags.
 
-    :math:`A_{\ell+1} = P_\ell^T A_\ell P_\ell` restricted to active cells; a coarse
-    cell without active children gets the identity row.
+    .. math::
+        A_{\ell+1} = s\,P_\ell^T L_\ell P_\ell + P_\ell^T R_\ell P_\ell,
+
+    restricted to active cells, where :math:`A_\ell = L_\ell + R_\ell` splits each
+    level into its flux part :math:`L_\ell` (rows summing to zero) and the diagonal
+    :math:`R_\ell` of its row sums (the Robin reaction), and :math:`s` is ``scale``
+    (1: the Galerkin products). A coarse cell without active children gets the
+    identity row.
     """
     for lev in range(sizes.size - 1):
         if sizes[lev + 1] >= PARALLEL_MIN:
             _galerkin_rows_parallel(cell_offset, nnz_offset, indptr, child_ptr, children,
-                                    entry_map, diagonal, data, active, lev)
+                                    entry_map, diagonal, data, active, scale, lev)
         else:
             _galerkin_rows_serial(cell_offset, nnz_offset, indptr, child_ptr, children,
-                                  entry_map, diagonal, data, active, lev)
+                                  entry_map, diagonal, data, active, scale, lev)
 
 
 @jit
@@ -177,9 +193,8 @@ def vcycle(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_pt
     symmetric, so it preconditions CG; each level's cells are numbered colour by colour
     (``colour_start[colour_ptr[l]:colour_ptr[l + 1]]`` says where each starts) and
     ``inverse`` is the reciprocal diagonal (:func:`inverse_diagonal`). The restricted
-    residual is scaled by ``omega`` (over-correction: piecewise-constant interpolation
-    makes the Galerkin operator too stiff for smooth errors, by about two in two
-    dimensions).
+    residual is scaled by ``omega``, an over-correction for Galerkin products whose flux
+    is too stiff (1 with the scaled flux of :func:`galerkin`).
     """
     last = sizes.size - 1
     for lev in range(last):

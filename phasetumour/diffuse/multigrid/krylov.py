@@ -64,9 +64,25 @@ def _residual(indptr, indices, data, active, u, rhs, r, copy, n, partial_rr, par
         partial_bb[blk] = bb
 
 
+def _offset_sums(indptr, indices, data, tissue, r, n, partial_wr, partial_waw):
+    # each block's share of w.r and w.A w, w the tissue's indicator
+    for blk in prange(partial_wr.size):
+        wr = 0.0
+        waw = 0.0
+        for i in range(unsigned(blk * BLOCK), unsigned(min(n, (blk + 1) * BLOCK))):
+            if tissue[i]:
+                wr += r[i]
+                for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
+                    if tissue[unsigned(indices[k])]:
+                        waw += data[k]
+        partial_wr[blk] = wr
+        partial_waw[blk] = waw
+
+
 _product_serial, _product_parallel = twin(_product)
 _update_serial, _update_parallel = twin(_update)
 _residual_serial, _residual_parallel = twin(_residual)
+_offset_sums_serial, _offset_sums_parallel = twin(_offset_sums)
 
 
 @jit
@@ -106,6 +122,22 @@ def residual_norms(indptr, indices, data, active, u, rhs, r, copy, n):
 
 
 @jit
+def tissue_offset(indptr, indices, data, tissue, r, n):
+    r"""The Galerkin correction of :math:`u` along the tissue's indicator :math:`w`
+    (1 where ``tissue``): :math:`c = w\cdot r / w\cdot Aw` for the residual ``r``
+    (0 without tissue). Adding :math:`c\,w` removes the error's part along
+    :math:`w` in the energy norm."""
+    m = n_blocks(n)
+    partial_wr, partial_waw = np.empty(m), np.empty(m)
+    if n >= PARALLEL_MIN:
+        _offset_sums_parallel(indptr, indices, data, tissue, r, n, partial_wr, partial_waw)
+    else:
+        _offset_sums_serial(indptr, indices, data, tissue, r, n, partial_wr, partial_waw)
+    waw = _total(partial_waw)
+    return _total(partial_wr) / waw if waw > 0.0 else 0.0
+
+
+@jit
 def _step(u, r, p, q, a, copy, n):
     partial = np.empty(n_blocks(n))
     if n >= PARALLEL_MIN:
@@ -118,16 +150,24 @@ def _step(u, r, p, q, a, copy, n):
 @jit
 def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
         colour_start, inverse, data, active, cinv, omega, rhs, u, rtol, rtol0, maxiter,
-        xs, bs, rs, r, p, q):
+        tissue, xs, bs, rs, r, p, q):
     r"""Preconditioned CG for :math:`A_0 u = \mathrm{rhs}`, ``u`` (the initial guess)
     updated in place; inactive entries of ``u`` are set to zero, their solution.
 
     Stops when :math:`\|r\| \le \max(\mathrm{rtol}\,\|\mathrm{rhs}\|,\;
     \mathrm{rtol0}\,\|r_0\|)`, Euclidean norms of the finite-volume residual (each row
     integrated over its cell). Returns the iterations, :math:`\|r\|/\|\mathrm{rhs}\|`
-    and :math:`\|r_0\|/\|\mathrm{rhs}\|`. ``xs`` and ``bs`` are work arrays over every
-    level, ``rs``, ``r``, ``p`` and ``q`` over level 0 (held by the caller, so a solve
-    allocates nothing).
+    and :math:`\|r_0\|/\|\mathrm{rhs}\|` (before the last correction). ``xs`` and
+    ``bs`` are work arrays over every level, ``rs``, ``r``, ``p`` and ``q`` over level 0
+    (held by the caller, so a solve allocates nothing).
+
+    After the last iteration, :math:`u` on the cells flagged in ``tissue`` is shifted by
+    the Galerkin correction along their indicator :math:`w`
+    (:func:`tissue_offset`). A few iterations leave most of their error in the
+    smoothest mode, which the energy norm weights least: a warm start's error is what
+    the step changed, nearly a constant over the tissue, and after two iterations its
+    mean over the band was still 3 % of it (against 0.2 % once shifted), the same sign
+    every step, so the pressure lagged.
     """
     n = sizes[0]
     pattern = indptr[:n + 1]
@@ -154,4 +194,9 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
         a = rz / product_dot(pattern, indices, data, active, p, q, n)
         norm_r = _step(u, r, p, q, a, bs, n)  # and bs = r, the next cycle's input
         iterations += 1
+    if iterations > 0:
+        offset = tissue_offset(pattern, indices, data, tissue, r, n)
+        for i in range(n):
+            if tissue[i]:
+                u[i] += offset
     return iterations, np.sqrt(norm_r / norm_b), np.sqrt(norm_r0 / norm_b)
