@@ -71,4 +71,4 @@ def test_the_step_is_the_same_to_the_bit_on_one_thread_and_two():
             results.append((new, kappa, solver.last_sweeps, solver.last_residual))
     (new1, kappa1, *rest1), (new2, kappa2, *rest2) = results
     assert np.array_equal(new1, new2) and np.array_equal(kappa1, kappa2)
-    assert rest1 == rest2 and rest1[1] < 1e-6 and rest1[0] > 5
+    assert rest1 == rest2 and rest1[1] < solver.tol and rest1[0] > 5

@@ -97,7 +97,7 @@ def test_defaults_and_types():
     assert s.initial == {"shape": "circle", "radius": 1.5, "center": [0.0, 0.0]}
     assert s.phase_field == PhaseFieldConfig(
         epsilon=0.075, dt=0.001, box=3.0, h_fine=0.024, h_interior=0.05, h_coarse=0.4,
-        buffer=4 * 0.024, pressure_tol=1e-8, ac_tol=1e-6,
+        buffer=4 * 0.024, pressure_tol=1e-8, ac_tol=1e-5,
     )
     assert s.output == OutputConfig(t_end=0.5, snapshot_every=0.1)
     assert s.path is None

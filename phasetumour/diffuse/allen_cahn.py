@@ -72,7 +72,7 @@ class AllenCahn:
         would take, in units of :math:`\varphi`) is below ``tol`` in every cell.
     """
 
-    def __init__(self, epsilon, b, alpha, dt, omega=None, tol=1e-6, maxiter=20000,
+    def __init__(self, epsilon, b, alpha, dt, omega=None, tol=1e-5, maxiter=20000,
                  coupling="paper"):
         check_time_step(dt, epsilon, b)
         self.coupling = get_coupling(coupling)

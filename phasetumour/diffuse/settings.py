@@ -85,7 +85,7 @@ FIELDS = {
     "buffer": Field(POSITIVE, lambda pf: 4.0 * pf["h_fine"]),
     "pressure_tol": Field(checked(number, lambda x: 0 < x < 1, "be in (0, 1)"), 1e-8),
     "pressure_step_tol": Field(checked(number, lambda x: 0 <= x < 1, "be in [0, 1)"), 0.3),
-    "ac_tol": Field(POSITIVE, 1e-6),
+    "ac_tol": Field(POSITIVE, 1e-5),
     "coupling": Field(one_of(COUPLINGS), "consistent"),
 }
 
