@@ -50,9 +50,10 @@ from .multigrid import Multigrid
 
 
 #: Solves between two rebuilds of the coarse operators (a solve that needs more CG
-#: iterations than the first after a rebuild also triggers one). Measured over 40 steps,
-#: mean iterations and ms a step for 1 / 4 / 8: merging 3.35 / 3.45 / 3.45 and 8.0 / 7.7
-#: / 7.7; radial-a0.1-b0.1-consistent 4.20 / 4.38 / 4.85 and 38.6 / 38.1 / 40.7.
+#: iterations than the first after a rebuild also triggers one). Mean CG iterations a
+#: step on radial-a0.1-b0.1-consistent (t 0 to 0.05) for 1 / 2 / 4 / 8 / 16: 1.89 / 1.84 /
+#: 1.87 / 2.48 / 7.77; merging (t 0.5 to 0.7) for 1 / 2 / 4: 1.09 / 1.18 / 1.22, where a
+#: rebuild costs about five products, so 4.
 COARSE_EVERY = 4
 
 
@@ -220,7 +221,8 @@ class PressureSolver:
             tol, step_tol = self.tol, self.step_tol
         elif u0 is not None and self._reference is not None:
             # carried over from the last grid: the residual its solves stopped at.
-            # Measured, CG iterations of a solve after a regrid to tol / to this:
+            # Measured with the earlier cycle, CG iterations of a solve after a
+            # regrid to tol / to this:
             # radial-a0.1-b0.1-consistent 18.9 / 5.4 (radius error at t = 0.5 moved by
             # 1e-8 of the radius), merging 16.8 / 5.1 (area at t = 5 by 9e-8).
             tol, step_tol = max(self.tol, self.step_tol * self._reference), 0.0

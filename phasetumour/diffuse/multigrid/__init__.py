@@ -24,8 +24,8 @@ __all__ = ["Multigrid", "TreeHierarchy", "as_pyamg", "build_hierarchy"]
 # (measured on one state of each, s = 1 and omega = 1.2 / s = 0.55, 0.6, 0.65, 0.7 with
 # omega = 1): radial-a0.1-b0.1-consistent (83k cells) 23 / 16, 16, 16, 17; merging at
 # t = 0.6 (22.7k cells) 22 / 14, 14, 14, 15; oblate-spheroid-3d 18 / 14, 14, 14, 15;
-# radial-a1-b0.1 22 / 12, 13, 14, 16. Omega = 0.9 or 1.1 with these was worse on all
-# four but radial-a1-b0.1 (by one iteration at most). docs/design.md §5.1.
+# radial-a1-b0.1 22 / 12, 13, 14, 16. Omega = 0.9 or 1.1 with s = 0.6 was no better on
+# any of the four (the same, or one or two iterations more). docs/design.md §5.1.
 FLUX_SCALE = 0.6
 OMEGA = 1.0
 

@@ -6,7 +6,7 @@ are cells of it replaced by the parent; a cell whose siblings are not all there 
 The coarsening goes on down to ``max_coarse`` cells.
 The interpolation :math:`P_\ell` is piecewise constant (a child takes its parent's
 value), so it depends on the grid alone and lives as long as the grid does; the coarse
-operators are the Galerkin products
+operators start from the Galerkin products
 
 .. math::
     A_{\ell+1} = P_\ell^T A_\ell P_\ell, \qquad

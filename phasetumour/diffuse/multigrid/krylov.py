@@ -64,16 +64,16 @@ def _residual(indptr, indices, data, active, u, rhs, r, copy, n, partial_rr, par
         partial_bb[blk] = bb
 
 
-def _offset_sums(indptr, indices, data, tissue, r, n, partial_wr, partial_waw):
-    # each block's share of w.r and w.A w, w the tissue's indicator
+def _offset_sums(indptr, indices, data, active, tissue, r, n, partial_wr, partial_waw):
+    # each block's share of w.r and w.A w, w the indicator of the active tissue cells
     for blk in prange(partial_wr.size):
         wr = 0.0
         waw = 0.0
         for i in range(unsigned(blk * BLOCK), unsigned(min(n, (blk + 1) * BLOCK))):
-            if tissue[i]:
+            if tissue[i] and active[i]:
                 wr += r[i]
                 for k in range(unsigned(indptr[i]), unsigned(indptr[i + 1])):
-                    if tissue[unsigned(indices[k])]:
+                    if tissue[unsigned(indices[k])] and active[unsigned(indices[k])]:
                         waw += data[k]
         partial_wr[blk] = wr
         partial_waw[blk] = waw
@@ -122,17 +122,20 @@ def residual_norms(indptr, indices, data, active, u, rhs, r, copy, n):
 
 
 @jit
-def tissue_offset(indptr, indices, data, tissue, r, n):
+def tissue_offset(indptr, indices, data, active, tissue, r, n):
     r"""The Galerkin correction of :math:`u` along the tissue's indicator :math:`w`
-    (1 where ``tissue``): :math:`c = w\cdot r / w\cdot Aw` for the residual ``r``
+    (1 where ``tissue`` and ``active``): :math:`c = w\cdot r / w\cdot Aw` for the
+    residual ``r``
     (0 without tissue). Adding :math:`c\,w` removes the error's part along
     :math:`w` in the energy norm."""
     m = n_blocks(n)
     partial_wr, partial_waw = np.empty(m), np.empty(m)
     if n >= PARALLEL_MIN:
-        _offset_sums_parallel(indptr, indices, data, tissue, r, n, partial_wr, partial_waw)
+        _offset_sums_parallel(indptr, indices, data, active, tissue, r, n, partial_wr,
+                              partial_waw)
     else:
-        _offset_sums_serial(indptr, indices, data, tissue, r, n, partial_wr, partial_waw)
+        _offset_sums_serial(indptr, indices, data, active, tissue, r, n, partial_wr,
+                            partial_waw)
     waw = _total(partial_waw)
     return _total(partial_wr) / waw if waw > 0.0 else 0.0
 
@@ -157,11 +160,13 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
     Stops when :math:`\|r\| \le \max(\mathrm{rtol}\,\|\mathrm{rhs}\|,\;
     \mathrm{rtol0}\,\|r_0\|)`, Euclidean norms of the finite-volume residual (each row
     integrated over its cell). Returns the iterations, :math:`\|r\|/\|\mathrm{rhs}\|`
-    and :math:`\|r_0\|/\|\mathrm{rhs}\|` (before the last correction). ``xs`` and
+    and :math:`\|r_0\|/\|\mathrm{rhs}\|` (the residual of the last iterate, before
+    the offset's correction below, which the stopping test saw). ``xs`` and
     ``bs`` are work arrays over every level, ``rs``, ``r``, ``p`` and ``q`` over level 0
     (held by the caller, so a solve allocates nothing).
 
-    After the last iteration, :math:`u` on the cells flagged in ``tissue`` is shifted by
+    After the last iteration, :math:`u` on the active cells flagged in ``tissue`` is
+    shifted by
     the Galerkin correction along their indicator :math:`w`
     (:func:`tissue_offset`). A few iterations leave most of their error in the
     smoothest mode, which the energy norm weights least: a warm start's error is what
@@ -195,8 +200,8 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
         norm_r = _step(u, r, p, q, a, bs, n)  # and bs = r, the next cycle's input
         iterations += 1
     if iterations > 0:
-        offset = tissue_offset(pattern, indices, data, tissue, r, n)
+        offset = tissue_offset(pattern, indices, data, active, tissue, r, n)
         for i in range(n):
-            if tissue[i]:
+            if tissue[i] and active[i]:
                 u[i] += offset
     return iterations, np.sqrt(norm_r / norm_b), np.sqrt(norm_r0 / norm_b)

@@ -12,7 +12,8 @@ def as_pyamg(multigrid):
 
     Inactive cells have zero rows in the interpolation; the restriction is
     ``omega`` times its transpose, the coarse operators are the multigrid's own (the
-    Galerkin products with their flux scaled, :func:`.kernels.galerkin`), and the smoothers are forward then backward Gauss-Seidel, as in the compiled cycle.
+    Galerkin products with their flux scaled, :func:`.kernels.galerkin`), and the
+    smoothers are forward then backward Gauss-Seidel, as in the compiled cycle.
     The levels are numbered colour by colour as stored, which is also the order pyamg
     sweeps in: level 0's unknowns are ``x[multigrid.hierarchy.permutation]``.
     """
