@@ -24,11 +24,11 @@ pressure carried over from the old one and stops at the same residual as the sol
 before it: ``step_tol`` times their last warm start's (relative to the right-hand
 side). A solve with nothing to go by, the first of a run (or a new grid before any
 warm solve), goes to ``tol``.
-Measured on radial-a0.1-b0.1-consistent (epsilon = 0.01) to t = 0.1: the radius error
-is -5.54998e-4 solved to 1e-8 every step, -5.52673e-4 with 0.3 (1.97 iterations a step;
-without the offset's correction -5.39433e-4 in 2.06). The earlier cycle (unscaled
-Galerkin products, over-corrected) gave -5.54132e-4 in 2.72 iterations (docs/design.md
-§5.2).
+Measured on radial-a0.1-b0.1-consistent (epsilon = 0.01, ac_tol = 1e-6) to t = 0.1: the
+radius error is -5.54998e-4 solved to 1e-8 every step, -5.52673e-4 with 0.3 (1.97
+iterations a step; without the offset's correction -5.39433e-4 in 2.06). The earlier
+cycle (unscaled Galerkin products, over-corrected) gave -5.54132e-4 in 2.72 iterations
+(docs/design.md §5.2).
 
 The rule watches the residual, which is mostly the high-frequency change the step made
 next to the band; a smoother cycle meets it sooner while the smooth error, the one the

@@ -125,9 +125,8 @@ def residual_norms(indptr, indices, data, active, u, rhs, r, copy, n):
 def tissue_offset(indptr, indices, data, active, tissue, r, n):
     r"""The Galerkin correction of :math:`u` along the tissue's indicator :math:`w`
     (1 where ``tissue`` and ``active``): :math:`c = w\cdot r / w\cdot Aw` for the
-    residual ``r``
-    (0 without tissue). Adding :math:`c\,w` removes the error's part along
-    :math:`w` in the energy norm."""
+    residual ``r`` (0 without tissue). Adding :math:`c\,w` removes the error's part
+    along :math:`w` in the energy norm."""
     m = n_blocks(n)
     partial_wr, partial_waw = np.empty(m), np.empty(m)
     if n >= PARALLEL_MIN:
@@ -166,8 +165,7 @@ def pcg(sizes, cell_offset, nnz_offset, indptr, indices, aggregate, colour_ptr,
     (held by the caller, so a solve allocates nothing).
 
     After the last iteration, :math:`u` on the active cells flagged in ``tissue`` is
-    shifted by
-    the Galerkin correction along their indicator :math:`w`
+    shifted by the Galerkin correction along their indicator :math:`w`
     (:func:`tissue_offset`). A few iterations leave most of their error in the
     smoothest mode, which the energy norm weights least: a warm start's error is what
     the step changed, nearly a constant over the tissue, and after two iterations its
