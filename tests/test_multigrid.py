@@ -246,7 +246,7 @@ def test_the_cycle_and_cg_are_the_same_to_the_bit_on_one_thread_and_two():
     h = mg.hierarchy
     assert np.diff(h.colour_start[h.colour_ptr[0]:h.colour_ptr[1]]).max() >= PARALLEL_MIN
     assert h.sizes[1] >= PARALLEL_MIN and grid.n_cells >= 4 * BLOCK
-    band = np.random.default_rng(4).random(grid.n_cells) < 0.6
+    tissue = np.random.default_rng(4).random(grid.n_cells) < 0.6
     results = []
     for count in (1, 2):
         with threads(count):
@@ -257,8 +257,8 @@ def test_the_cycle_and_cg_are_the_same_to_the_bit_on_one_thread_and_two():
             iterations, residual, _ = mg.cg(b, u, 1e-10, 0.0, 200)
             # and a short solve with the tissue's offset, whose sums run on all threads
             v = np.zeros(grid.n_cells)
-            by_band = mg.cg(b, v, 1e-10, 0.01, 200, tissue=band)
-            results.append((levels, (cycle, u, v), (iterations, residual, by_band,
+            short = mg.cg(b, v, 1e-10, 0.01, 200, tissue=tissue)
+            results.append((levels, (cycle, u, v), (iterations, residual, short,
                                                     dot(b, u, b.size))))
     (levels1, vectors1, numbers1), (levels2, vectors2, numbers2) = results
     for one, two in zip(levels1 + vectors1, levels2 + vectors2):
